@@ -86,6 +86,40 @@ def test_top_speed_with_a_constant_power_engine_matches_the_power_balance_within
     assert abs(speeds[-1] / v_top - 1.0) < 0.01
 
 
+@pytest.mark.parametrize("name,gear,mu", [(CARS[0], 3, 1.0), (CARS[1], 2, 1.2), (CARS[1], 4, 0.6)])
+def test_power_balance_speed_is_the_full_models_steady_straight_line_speed(name, gear, mu):
+    """equilibrium.straight_line_speed (engine map with its rev limiter, drag,
+    lift, rolling resistance, tyre slip from the tyre model) against the full
+    model driven straight at that throttle and gear from that speed: the speed
+    stays within 0.05 % (a balance without tyre slip is 0.7-1.2 % off here,
+    because the balance lies in the rev limiter's band)."""
+    from vehicle_sim.core.equilibrium import straight_line_speed
+    from vehicle_sim.core.model import VehicleModel
+    v = C.reference_vehicle(name)
+    road = terrain.plane(mu=mu)
+    bal = straight_line_speed(VehicleModel(v, terrain=road), gear, 0.9)
+    assert bal["rev_limited"] and 0.0 < bal["slip"] < 0.02
+    sim = Simulator(v, terrain=road)
+    sim.reset(speed=bal["speed"], gear=gear)
+    speeds = run(sim, 15.0, Command(throttle=0.9, gear=gear), record=lambda s: s.outputs()["speed"])
+    print(f"gear {gear}, mu {mu}: balance {bal['speed']:.4f} m/s, simulated {speeds[-1]:.4f} m/s "
+          f"(slip {100 * bal['slip']:.2f} %)")
+    assert abs(speeds[-1] - speeds[-100]) < 0.002                 # settled
+    assert max(abs(x / bal["speed"] - 1.0) for x in speeds) < 5e-4
+
+
+def test_power_balance_rejects_neutral_and_a_throttle_too_small_to_hold_speed():
+    from vehicle_sim.core.equilibrium import straight_line_speed
+    from vehicle_sim.core.model import VehicleModel
+    m = VehicleModel(C.reference_vehicle(CARS[0]))
+    with pytest.raises(ValueError, match="gear 0"):
+        straight_line_speed(m, 0, 0.9)
+    with pytest.raises(ValueError, match="throttle 1.5"):
+        straight_line_speed(m, 3, 1.5)
+    with pytest.raises(ValueError, match="cannot hold"):
+        straight_line_speed(m, 5, 0.0)
+
+
 def _braking(v, pedal=0.35, speed=25.0, seconds=2.0):
     sim = Simulator(v, aero=False)
     sim.reset(speed=speed, gear=0)
