@@ -43,6 +43,16 @@ def write(tmp_path, text, name="s.yaml"):
     ("vehicle: paper_macpherson\nspeed: 3\n", r"s\.yaml: \(top level\): unknown field 'speed'"),
     ("vehicle: paper_macpherson\ninitial: {speed: -1}\n", r"s\.yaml: initial\.speed: -1\.0: must be >= 0"),
     ("vehicle: paper_macpherson\ninitial: {gear: 2.5}\n", r"initial\.gear: 2\.5: expected an integer"),
+    ("vehicle: paper_macpherson\ninitial: {gear: 0, speed: {power_balance: {throttle: 0.9}}}\n",
+     r"s\.yaml: initial\.gear: 0: the power balance needs a forward gear"),
+    ("vehicle: paper_macpherson\ninitial: {gear: 3, speed: {power_balance: {throttle: 1.5}}}\n",
+     r"initial\.speed\.power_balance\.throttle: 1\.5: must be <= 1"),
+    ("vehicle: paper_macpherson\ninitial: {gear: 3, speed: {power_balance: {}}}\n",
+     r"initial\.speed\.power_balance: \{\}: missing field 'throttle'"),
+    ("vehicle: paper_macpherson\ninitial: {gear: 3, speed: {balance: 0.9}}\n",
+     r"initial\.speed: unknown field 'balance'"),
+    ("vehicle: paper_macpherson\ninitial: {gear: 5, speed: {power_balance: {throttle: 0.0}}}\n",
+     r"initial\.speed\.power_balance: .*cannot hold"),
     ("vehicle: paper_macpherson\ninitial: {yaw: .nan}\n", r"initial\.yaw: nan: expected a finite number"),
     ("vehicle: paper_macpherson\nmode: turbo\n", r"mode: 'turbo': expected one of realtime, fast, lockstep"),
     ("vehicle: paper_macpherson\nrates: {physics: 1000, publish: 300}\n",
@@ -83,3 +93,13 @@ def test_vehicle_path_relative_to_the_scenario_and_defaults(tmp_path):
     assert sc.safe_command == {"throttle": 0.0, "brake": 0.5, "clutch": 1.0, "gear": None,
                                "steering_wheel_angle": None}
     assert not sc.has_driver
+
+
+def test_initial_speed_from_the_power_balance_depends_on_gear_and_road(tmp_path):
+    def speed(gear, mu):
+        sc = S.load(write(tmp_path, f"vehicle: paper_macpherson\nroad: {{friction: {mu}}}\n"
+                                    f"initial: {{gear: {gear}, speed: {{power_balance: {{throttle: 0.9}}}}}}\n"))
+        assert sc.initial.speed_from["gear"] == gear and sc.initial.speed_from["throttle"] == 0.9
+        return sc.initial.speed
+    assert speed(2, 1.2) < speed(3, 1.2) < speed(4, 1.2)
+    assert speed(3, 0.6) < speed(3, 1.2)            # more slip on a slippery road: lower road speed

@@ -10,7 +10,11 @@ A scenario is a YAML mapping (every field but ``vehicle`` is optional)::
       x: 0.0                          #   m, CG in odom
       y: 0.0
       yaw: 0.0                        #   rad (or yaw_deg: degrees)
-      speed: 0.0                      #   m/s along the heading, wheels rolling
+      speed: 0.0                      #   m/s along the heading, wheels rolling; or
+                                      #   {power_balance: {throttle: 0.9}}: the steady
+                                      #   straight-line speed in `gear` at that throttle,
+                                      #   solved from the power balance on this road
+                                      #   (vehicle_sim.core.equilibrium.straight_line_speed)
       gear: 0                         #   -1, 0 (neutral), 1..n; in gear: clutch locked
     road:                             # vehicle_sim.core.terrain.from_dict
       terrain: plane                  #   plane | grid
@@ -71,6 +75,8 @@ class Initial:
     yaw: float = 0.0
     speed: float = 0.0
     gear: int = 0
+    #: how ``speed`` was obtained when the file did not give a number (the power balance)
+    speed_from: dict | None = None
 
 
 @dataclass
@@ -247,8 +253,18 @@ def from_dict(raw, path="<dict>") -> Scenario:
     yaw = ck.number(ini.get("yaw", 0.0), "initial.yaw")
     if "yaw_deg" in ini:
         yaw = math.radians(ck.number(ini["yaw_deg"], "initial.yaw_deg"))
+    speed = ini.get("speed", 0.0)
+    balance = None
+    if isinstance(speed, dict):
+        ck.no_unknown(speed, {"power_balance"}, "initial.speed")
+        balance = ck.mapping(speed.get("power_balance"), "initial.speed.power_balance")
+        ck.no_unknown(balance, {"throttle"}, "initial.speed.power_balance")
+        if "throttle" not in balance:
+            ck.fail("initial.speed.power_balance", balance, "missing field 'throttle'")
+        balance = {"throttle": ck.number(balance["throttle"], "initial.speed.power_balance.throttle", 0.0, 1.0)}
+        speed = 0.0
     sc.initial = Initial(ck.number(ini.get("x", 0.0), "initial.x"), ck.number(ini.get("y", 0.0), "initial.y"),
-                         yaw, ck.number(ini.get("speed", 0.0), "initial.speed", lo=0.0),
+                         yaw, ck.number(speed, "initial.speed", lo=0.0),
                          ck.integer(ini.get("gear", 0), "initial.gear", -1, 9))
 
     sc.road = dict(ck.mapping(raw.get("road"), "road"))
@@ -261,6 +277,9 @@ def from_dict(raw, path="<dict>") -> Scenario:
         f = sc.road.get("file")
         if not isinstance(f, str) or not os.path.isfile(os.path.join(base_dir, f)):
             ck.fail("road.file", f, f"no such height-grid file (relative to {base_dir})")
+
+    if balance is not None:
+        _solve_power_balance(sc, balance, ck)
 
     drv = raw.get("driver")
     if drv is not None:
@@ -314,6 +333,26 @@ def from_dict(raw, path="<dict>") -> Scenario:
     if sc.has_driver:
         sc.make_driver()        # validates the driver's parameters (names field and value)
     return sc
+
+
+def _solve_power_balance(sc, balance, ck):
+    """initial.speed from the power balance of steady straight-line driving."""
+    from .core import config as C
+    from .core.equilibrium import straight_line_speed
+    from .core.model import ModelError, VehicleModel
+
+    if sc.initial.gear < 1:
+        ck.fail("initial.gear", sc.initial.gear, "the power balance needs a forward gear")
+    try:
+        model = VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain())
+        r = straight_line_speed(model, sc.initial.gear, balance["throttle"])
+    except C.ConfigError as e:
+        raise ScenarioError(str(e)) from None
+    except (ValueError, ModelError) as e:
+        ck.fail("initial.speed.power_balance", balance, str(e))
+    sc.initial.speed = float(r["speed"])
+    sc.initial.speed_from = dict(balance, gear=sc.initial.gear, **{k: (bool(v) if k == "rev_limited" else float(v))
+                                                                   for k, v in r.items()})
 
 
 def check_rates(physics, publish, control, fail):
