@@ -11,6 +11,10 @@
 # steering ratio 16:1, bump stops at 60 mm bump and rebound stops at 80 mm
 # droop, and spring preloads that settle the car at its design ride height.
 # `python -m vehicle_sim.core.design FILE` prints the resulting figures.
+# The front tie rod's inner point was placed (length and height) so that
+# the front toe stays within 0.012 deg over +-50 mm of wheel travel: with
+# the source points the toe curve was parabolic (up to 0.3 deg toe-out
+# at +-50 mm on car A), which steered the cars differently in roll.
 #
 # Frames and units: body frame B at the chassis CG, x forward, y left, z up
 # (REP 103); SI units; hardpoints in each axle's frame (see config.py).
@@ -25,7 +29,7 @@ chassis:
   mass: 884.0      # kg, the chassis alone (without suspension parts)
   inertia: [[320.0, 0.0, 0.0], [0.0, 1150.0, 0.0], [0.0, 0.0, 1250.0]]   # kg m^2 about its CG, body axes
 steering:
-  rack_travel_per_steering_wheel_angle: 0.009319   # m of rack travel (+ left) per rad of steering wheel (+ left turn)
+  rack_travel_per_steering_wheel_angle: 0.009301   # m of rack travel (+ left) per rad of steering wheel (+ left turn)
 aero:
   air_density: 1.2            # kg/m^3
   drag_area: 0.6              # m^2, Cd A (Cd 0.32, A 1.9 m^2)
@@ -54,7 +58,7 @@ front:
       upper_front: [0.0508, 0.40132, 0.11684]
       upper_rear: [-0.14986, 0.4572, 0.0635]
       upper_outer: [-0.01397, 0.65024, 0.08636]
-      tie_rod_inner: [0.2235, 0.25781, -0.02669]   # z raised +14.0 mm from the source for zero bump steer
+      tie_rod_inner: [0.2235, 0.19560, -0.02406]   # moved 62.2 mm inboard and raised 16.6 mm from the source: no bump steer over +-50 mm
       tie_rod_outer: [0.1524, 0.65786, -0.04572]
       wheel_center: [0.0, 0.7493, 0.0]
       arb_link: [0.06, 0.55, -0.125]

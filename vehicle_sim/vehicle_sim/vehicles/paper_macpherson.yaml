@@ -11,6 +11,10 @@
 # steering ratio 16:1, bump stops at 60 mm bump and rebound stops at 80 mm
 # droop, and spring preloads that settle the car at its design ride height.
 # `python -m vehicle_sim.core.design FILE` prints the resulting figures.
+# The front tie rod's inner point was placed (length and height) so that
+# the front toe stays within 0.012 deg over +-50 mm of wheel travel: with
+# the source points the toe curve was parabolic (up to 0.3 deg toe-out
+# at +-50 mm on car A), which steered the cars differently in roll.
 #
 # Frames and units: body frame B at the chassis CG, x forward, y left, z up
 # (REP 103); SI units; hardpoints in each axle's frame (see config.py).
@@ -25,7 +29,7 @@ chassis:
   mass: 884.0      # kg, the chassis alone (without suspension parts)
   inertia: [[320.0, 0.0, 0.0], [0.0, 1150.0, 0.0], [0.0, 0.0, 1250.0]]   # kg m^2 about its CG, body axes
 steering:
-  rack_travel_per_steering_wheel_angle: -0.013062   # m of rack travel (+ left) per rad of steering wheel (+ left turn)
+  rack_travel_per_steering_wheel_angle: -0.013057   # m of rack travel (+ left) per rad of steering wheel (+ left turn)
 aero:
   air_density: 1.2            # kg/m^3
   drag_area: 0.6              # m^2, Cd A (Cd 0.32, A 1.9 m^2)
@@ -52,7 +56,7 @@ front:
       lower_outer: [0.02794, 0.66294, -0.10414]
       strut_top: [-0.08382, 0.54102, 0.46863]
       strut_lower: [-0.00508, 0.61976, -0.00127]
-      tie_rod_inner: [-0.2, 0.2, -0.0193]   # z raised +30.7 mm from the source for zero bump steer
+      tie_rod_inner: [-0.2, 0.22557, -0.01717]   # moved 25.6 mm outboard and raised 32.8 mm from the source: no bump steer over +-50 mm
       tie_rod_outer: [-0.2, 0.574803759, -0.00127]
       wheel_center: [0.0, 0.750062, 0.0]
       arb_link: [0.0, 0.56, -0.10]
