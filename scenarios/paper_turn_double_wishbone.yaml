@@ -1,31 +1,39 @@
-# The paper's turn (Falcinelli and Inaudi): reference car A (double wishbones) enters a
-# 100 m radius left-hand arc from a straight in 3rd gear at constant throttle 0.9, steered
-# by the paper's driver (proportional steering on the lateral error of the car's nose).
+# The paper's turn (Falcinelli and Inaudi, MODEL.md §6): reference car A (double wishbones)
+# enters, holds and leaves a 150 m radius left-hand turn, steered by the paper's driver
+# (proportional steering on the lateral error of the car's nose; the same gain for both
+# cars), throttle held at 0.9, 3rd gear, clutch idle. It starts on the straight at the
+# speed where available and required power meet in 3rd gear at that throttle.
+#
+# Why these numbers (the paper gives none): 3rd gear at 90 % throttle puts the car at
+# about 30.6 m/s (110 km/h); on a 150 m radius that is 6.1 m/s^2 (0.62 g), a brisk
+# but sub-limit turn (outer front tyre at about 65 % of its grip), where the paper's
+# premise -- small deflections about equilibrium -- holds and the two cars should
+# respond alike. 270 degrees of arc (23 s) leave about 15 s of steady turning after the
+# driver settles; 300 m of exit straight show the recovery.
 name: paper_turn_double_wishbone
-description: "Paper's turn: 100 m radius arc from a straight, 3rd gear, throttle 0.9"
+description: "Paper's turn: 150 m radius, entered, held for 270 deg and left; 3rd gear, throttle 0.9"
 vehicle: paper_double_wishbone
 initial:
   x: 0.0
   y: 0.0
   yaw: 0.0
-  # PLACEHOLDER (to be computed by the physics owner): the steady straight-line speed in
-  # 3rd gear at throttle 0.9. With the physics of commit 7f998c3 a 40 s straight run
-  # settles at 30.63 m/s (soft rev limiter); on the arc the car then settles at ~28.7 m/s.
-  speed: 30.63
   gear: 3
+  # solved when the scenario loads (vehicle_sim.core.equilibrium.straight_line_speed):
+  # about 30.61 m/s, in the engine's rev-limiter band
+  speed: {power_balance: {throttle: 0.9}}
 road: {terrain: plane, friction: 1.0}
 driver:
   type: paper
   throttle: 0.9
   gear: 3
-  gain: 1.3          # rad of steering wheel per m of nose lateral error (MacPherson car: 1.0)
+  gain: 1.0          # rad of steering wheel per m of nose lateral error (both cars)
   preview: 25.0      # m, nose point ahead of the CG on the body x axis
   path:
     segments:
       - straight: 50.0
-      - arc: {radius: 100.0, angle_deg: 1080.0, direction: left}
-      - straight: 100.0
-duration: 60.0
+      - arc: {radius: 150.0, angle_deg: 270.0, direction: left}
+      - straight: 300.0
+duration: 36.0
 mode: lockstep
 rates: {physics: 1000, publish: 100, control: 100}
 integrator: rk4

@@ -263,6 +263,10 @@ class Path:
                 return g.k
         return 0.0
 
+    def segment_bounds(self):
+        """[(s_start, s_end, curvature), ...] of the segments (m, m, 1/m, + left)."""
+        return [(g.s0, g.s0 + g.length, g.k) for g in self._segs]
+
     def project(self, px, py, s_hint=None, window=30.0) -> Projection:
         """Closest path point to (px, py). With ``s_hint`` (the previous projection) only
         arc lengths within ``window`` m of it are considered, so that a path that crosses

@@ -8,10 +8,16 @@ it on the recordings of the paper's turn for both reference cars) writes
   front tyre's friction utilisation vs time (Fig. 3);
 * ``fig4_lateral_acceleration.png``: lateral acceleration vs time, with v^2/R
   (Fig. 4);
-* ``report.md``: radius, speed, gear, tyre and vehicle data, the steady
-  straight-line speed from the power balance, and the comparison of the
-  two cars (steady lateral acceleration against v^2/R, their difference,
-  their steering histories, the settling of the driver).
+* ``report.md``: radius, speed, gear, tyre and vehicle data, the initial speed
+  from the power balance, and the comparison of the two cars (steady lateral
+  acceleration against v^2/R, their difference, their steering histories,
+  the settling of the driver, the exit).
+
+The phases come from the reference path of the scenarios: each odometry
+sample is projected on the path; the car is *in the turn* while that point is
+on the arc, and the *steady part* runs from 40 % of the arc until the
+driver's nose point is 10 m from the arc's end (after that the driver
+already sees the exit straight).
 
 Lateral acceleration is the centripetal acceleration of the chassis CG,
 v * yaw rate, from the odometry (horizontal, free of the roll-induced
@@ -28,14 +34,18 @@ import numpy as np
 
 from .scenario import load as load_scenario
 
+CORNERS = ("FL", "FR", "RL", "RR")
+SETTLE_BAND = 0.02          # settled: steering within 2 % of its steady value
+
 
 def read(path):
-    """Time series of one recording (rosbags reader, types from the file)."""
+    """Time series of one recording (rosbags reader, types from the file):
+    ``cmd`` (t, steering-wheel angle, throttle, gear), ``odom`` (t, x, y, speed,
+    yaw rate) and ``tires`` (t, sliding wheels, utilisation FL FR RL RR)."""
     from rosbags.highlevel import AnyReader
     cols = {"cmd": [], "odom": [], "tires": []}
     with AnyReader([Path(path)]) as r:
-        meta = {}
-        for con, t, raw in r.messages():
+        for con, _, raw in r.messages():
             topic = con.topic.rsplit("/", 1)[-1]
             if topic not in ("command", "odom", "tire_states"):
                 continue
@@ -46,38 +56,87 @@ def read(path):
             elif topic == "odom":
                 tw = m.twist.twist
                 cols["odom"].append((ts, m.pose.pose.position.x, m.pose.pose.position.y,
-                                     tw.linear.x, tw.angular.z))
+                                     math.hypot(tw.linear.x, tw.linear.y), tw.angular.z))
             else:
                 cols["tires"].append((ts, sum(1 for c in m.corners if c.sliding),
                                       *[c.friction_utilisation for c in m.corners]))
-    return {k: np.array(v) for k, v in cols.items()}, meta
+    out = {k: np.array(v) for k, v in cols.items()}
+    for k, v in out.items():
+        if len(v) == 0:
+            raise ValueError(f"{path}: no '{k}' messages (topics command, odom, tire_states are needed)")
+    return out
 
 
-def steady_speed(vehicle_path, gear, throttle):
-    """Straight-line speed where available and required power meet in ``gear``:
-    eta T_e(w(v), throttle) w(v) = (1/2 rho CdA v^2 + Crr m g) v, the engine
-    speed w(v) = v i / r from the loaded radius at rest."""
-    from scipy.optimize import brentq
-    from .core import config as C
-    from .core import powertrain as pw
-    from .core import state as S
-    from .core.tires import models as tm
-    from .simulator import Simulator
-    sim = Simulator(vehicle_path)
-    v = sim.vehicle
-    aux = sim.aux()
-    r = float(np.mean([aux[j * S.A_STRIDE + S.A_LOADED_RADIUS] for j in (2, 3)]))
-    i_tot, eta = pw.gear_ratio(v.pt, int(gear))
-    crr = float(v.th[0, tm.TH_RR])
-    rho, cda = v.aero[C.AE_RHO], v.aero[C.AE_CDA]
+def steady_speed(scenario):
+    """The scenario's initial speed and how it was found: the power balance of
+    steady straight-line driving (vehicle_sim.core.equilibrium.straight_line_speed)."""
+    sc = scenario if not isinstance(scenario, str) else load_scenario(scenario)
+    if sc.initial.speed_from is None:
+        from .core import config as C
+        from .core.equilibrium import straight_line_speed
+        from .core.model import VehicleModel
+        throttle = float(sc.driver["throttle"])
+        r = straight_line_speed(VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain()),
+                                sc.initial.gear, throttle)
+        return dict(r, throttle=throttle, gear=sc.initial.gear, given=sc.initial.speed)
+    return dict(sc.initial.speed_from, given=None)
 
-    def surplus(s):
-        w = s * i_tot / r
-        te, _ = pw.engine_torque(v.pt, w, throttle, False)
-        return eta * te * w - (0.5 * rho * cda * s * s + crr * v.total_mass * v.gravity) * s
 
-    top = v.pt[pw.P_REV_LIMIT] * r / i_tot
-    return brentq(surplus, 1.0, top), top
+def phases(sc, odom):
+    """Path arc length of every odometry sample and the times of the phases."""
+    drv = sc.make_driver()
+    path = drv.path
+    preview = float(sc.driver.get("preview", 0.0))
+    arcs = [(a, b, k) for a, b, k in path.segment_bounds() if k != 0.0]
+    if len(arcs) != 1:
+        raise ValueError(f"{sc.path}: the paper's turn has one arc, this path has {len(arcs)}")
+    s0, s1, k = arcs[0]
+    s, hint = [], None
+    for x, y in odom[:, 1:3]:
+        p = path.project(x, y, hint)
+        hint = p.s
+        s.append(p.s)
+    s = np.array(s)
+    t = odom[:, 0]
+
+    def first(cond):
+        idx = np.flatnonzero(cond)
+        return float(t[idx[0]]) if len(idx) else math.nan
+
+    steady = (s >= s0 + 0.4 * (s1 - s0)) & (s <= s1 - preview - 10.0)
+    return {"s": s, "radius": 1.0 / abs(k), "left": k > 0, "arc_angle": math.degrees((s1 - s0) * abs(k)),
+            "entry": s0, "t_in": first(s >= s0), "t_out": first(s >= s1),
+            "t_steady": (first(steady), float(t[np.flatnonzero(steady)[-1]]) if steady.any() else math.nan)}
+
+
+def _between(series_t, a, b):
+    return (series_t >= a) & (series_t <= b)
+
+
+def car_figures(s, ph, ackermann):
+    """The comparison figures of one car from its recording and phases."""
+    o, c, ty = s["odom"], s["cmd"], s["tires"]
+    a, b = ph["t_steady"]
+    R = ph["radius"]
+    outer = 1 if ph["left"] else 0                  # the outer front tyre: FR in a left turn
+    so, sc_, st = _between(o[:, 0], a, b), _between(c[:, 0], a, b), _between(ty[:, 0], a, b)
+    ay = o[:, 3] * o[:, 4]
+    swa = np.degrees(c[:, 1])
+    steer = float(swa[sc_].mean())
+    mid = 0.5 * (a + b)
+    p2p = float(np.ptp(swa[_between(c[:, 0], mid, b)]))
+    # settling: from the last time the steering was outside the band before the steady part
+    after = c[:, 0] >= ph["t_in"]
+    outside = after & (c[:, 0] <= b) & (np.abs(swa - steer) > SETTLE_BAND * abs(steer))
+    t_settle = float(c[np.flatnonzero(outside)[-1], 0]) - ph["t_in"] if outside.any() else 0.0
+    last = c[:, 0] >= c[-1, 0] - 1.0
+    return {"speed": float(o[so, 3].mean()), "ay": float(ay[so].mean()),
+            "v2r": float(np.mean(o[so, 3] ** 2)) / R, "steer": steer,
+            "understeer": steer - ackermann, "p2p": p2p, "settle": t_settle,
+            "util_steady": float(ty[st, 2 + outer].mean()), "util_max": float(ty[:, 2 + outer].max()),
+            "sliding_max": int(ty[:, 1].max()), "sliding_time": float(np.sum(ty[:, 1] > 0) * np.median(np.diff(ty[:, 0]))),
+            "exit_speed": float(o[-1, 3]), "exit_steer": float(np.abs(swa[last]).max()),
+            "outer": CORNERS[outer]}
 
 
 def _save(plt, fig, out, name):
@@ -88,106 +147,187 @@ def _save(plt, fig, out, name):
     return path
 
 
-def _plots(series, labels, out, R, t_steady):
+def _phase_marks(ax, ph, label=True):
+    for t, name in ((ph["t_in"], "arc entry"), (ph["t_out"], "arc exit")):
+        ax.axvline(t, color="0.4", ls=":", lw=1)
+        if label:
+            ax.annotate(name, (t, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -12),
+                        textcoords="offset points", fontsize=8, color="0.3")
+    ax.axvspan(*ph["t_steady"], color="0.85", alpha=0.5, lw=0, label="steady part" if label else None)
+
+
+def _plots(series, labels, phs, out, ackermann):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    ph = phs[0]
+    R = ph["radius"]
+    outer = "FR" if ph["left"] else "FL"
     paths = []
-    fig, ax = plt.subplots(figsize=(8, 4))
+
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    _phase_marks(ax, ph)
     for s, lab in zip(series, labels):
         ax.plot(s["cmd"][:, 0], np.degrees(s["cmd"][:, 1]), label=lab)
+    ax.axhline(ackermann, color="k", ls="--", lw=0.8, label=f"kinematic (Ackermann) i_s L / R = {ackermann:.1f} deg")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("steering-wheel angle (deg, + left)")
-    ax.set_title("Fig. 2: steering-wheel deflection")
+    ax.set_title(f"Fig. 2: steering-wheel deflection, R = {R:g} m")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8, loc="center right")
     paths.append(_save(plt, fig, out, "fig2_steering.png"))
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for a in (a1, a2):
+        _phase_marks(a, ph, label=a is a1)
     for s, lab in zip(series, labels):
         a1.step(s["tires"][:, 0], s["tires"][:, 1], where="post", label=lab)
-        a2.plot(s["tires"][:, 0], s["tires"][:, 3], label=lab)     # FR: outer front in a left turn
+        a2.plot(s["tires"][:, 0], 100.0 * s["tires"][:, 2 + CORNERS.index(outer)], label=lab)
     a1.set_ylabel("sliding wheels (count)")
     a1.set_ylim(-0.2, 4.2)
-    a1.set_title("Fig. 3: sliding wheels and outer front tyre utilisation")
-    a2.set_ylabel("FR utilisation |F| / (mu Fz)")
+    a1.set_yticks(range(5))
+    a1.set_title("Fig. 3: sliding wheels and the outer front tyre's utilisation")
+    a2.set_ylabel(f"{outer} utilisation |F| / (mu Fz) (%)")
+    a2.set_ylim(0.0, 105.0)
+    a2.axhline(100.0, color="k", ls="--", lw=0.8)
     a2.set_xlabel("time (s)")
     for a in (a1, a2):
         a.grid(True, alpha=0.3)
-        a.legend()
+        a.legend(fontsize=8, loc="upper right")
     paths.append(_save(plt, fig, out, "fig3_sliding_utilisation.png"))
 
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for s, lab in zip(series, labels):
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    _phase_marks(ax, ph)
+    for s, lab, p in zip(series, labels, phs):
         o = s["odom"]
-        ax.plot(o[:, 0], o[:, 3] * o[:, 4], label=f"{lab}: v r")
-        st = o[o[:, 0] >= t_steady]
-        ax.plot(st[:, 0], st[:, 3] ** 2 / R, "--", lw=1, label=f"{lab}: v^2 / R")
+        line, = ax.plot(o[:, 0], o[:, 3] * o[:, 4], label=f"{lab}: v r")
+        on = _between(o[:, 0], p["t_in"], p["t_out"])
+        ax.plot(o[on, 0], o[on, 3] ** 2 / R, "--", lw=1, color=line.get_color(), label=f"{lab}: v^2 / R")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("lateral acceleration (m/s^2)")
-    ax.set_title(f"Fig. 4: lateral acceleration (R = {R:g} m)")
+    ax.set_title(f"Fig. 4: lateral acceleration, R = {R:g} m")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8, loc="center right")
     paths.append(_save(plt, fig, out, "fig4_lateral_acceleration.png"))
     return paths
 
 
+def _vehicle_rows(scs):
+    from .core import config as C
+    from .core import design
+    rows = []
+    for sc in scs:
+        v = C.load_vehicle(sc.vehicle)
+        fr = v.raw["front"]
+        tire = fr["tire"]
+        per_rack = np.mean([design.corner_ratios(c)["steer_per_rack"] for c in v.corners[:2]])
+        ratio = 1.0 / (v.rack_per_steering_rad * per_rack)
+        camber = math.degrees(design.corner_ratios(v.corners[0])["camber_gain"]) * 0.025
+        pt = v.raw["powertrain"]
+        rows.append({"name": v.name, "front": fr["suspension"]["type"], "rear": v.raw["rear"]["suspension"]["type"],
+                     "mass": v.total_mass, "wheelbase": v.wheelbase, "ratio": ratio, "camber": camber,
+                     "tire": f"{tire.get('model', 'magic_formula')}, R0 {tire['unloaded_radius']:g} m",
+                     "gears": pt["gearbox"]["ratios"], "final": pt["final_drive"]["ratio"],
+                     "layout": pt.get("layout", "")})
+    return rows
+
+
 def analyse(bags, scenarios, out):
+    """Figures and report from the two recordings; returns (written paths,
+    per-car figures, comparison)."""
     os.makedirs(out, exist_ok=True)
-    series = [read(b)[0] for b in bags]
+    series = [read(b) for b in bags]
     scs = [load_scenario(s) for s in scenarios]
     labels = [os.path.splitext(os.path.basename(sc.vehicle))[0] for sc in scs]
-    drv = scs[0].driver
-    arc = next(seg["arc"] for seg in drv["path"]["segments"] if "arc" in seg)
-    R = float(arc["radius"])
-    t_end = min(float(s["odom"][-1, 0]) for s in series)
-    t_steady = max(t_end - 20.0, 0.5 * t_end)
-    paths = _plots(series, labels, out, R, t_steady)
-    rows = []
-    for s, lab in zip(series, labels):
-        o = s["odom"][s["odom"][:, 0] >= t_steady]
-        ay = o[:, 3] * o[:, 4]
-        last10 = s["cmd"][s["cmd"][:, 0] >= t_end - 10.0, 1]
-        rows.append({"car": lab, "speed": o[:, 3].mean(), "ay": ay.mean(), "v2r": np.mean(o[:, 3] ** 2) / R,
-                     "steer": np.degrees(s["cmd"][s["cmd"][:, 0] >= t_steady, 1].mean()),
-                     "p2p": np.degrees(last10.max() - last10.min()),
-                     "sliding": int(s["tires"][:, 1].max()), "util": s["tires"][:, 3].max()})
-    # steering histories on a common time base
+    phs = [phases(sc, s["odom"]) for sc, s in zip(scs, series)]
+    for sc, ph in zip(scs, phs):
+        if not all(math.isfinite(x) for x in (ph["t_in"], *ph["t_steady"])):
+            raise ValueError(f"{sc.path}: the recording does not reach the steady part of the turn")
+    vrows = _vehicle_rows(scs)
+    R = phs[0]["radius"]
+    ackermann = math.degrees(vrows[0]["ratio"] * vrows[0]["wheelbase"] / R)
+    paths = _plots(series, labels, phs, out, ackermann)
+    rows = [car_figures(s, ph, ackermann) for s, ph in zip(series, phs)]
+
+    # the two steering histories on the first car's time base
     t = series[0]["cmd"][:, 0]
-    other = np.interp(t, series[1]["cmd"][:, 0], series[1]["cmd"][:, 1])
-    steer_rms = math.degrees(float(np.sqrt(np.mean((series[0]["cmd"][:, 1] - other) ** 2))))
-    steer_max = math.degrees(float(np.max(np.abs(series[0]["cmd"][:, 1] - other))))
-    v_bal, v_lim = steady_speed(scs[0].vehicle, scs[0].initial.gear, float(drv["throttle"]))
-    ay_diff = abs(rows[0]["ay"] - rows[1]["ay"]) / max(abs(rows[0]["ay"]), 1e-9)
+    d = np.degrees(series[0]["cmd"][:, 1] - np.interp(t, series[1]["cmd"][:, 0], series[1]["cmd"][:, 1]))
+    steady = _between(t, *phs[0]["t_steady"])
+    cmp = {"ay_diff": abs(rows[0]["ay"] - rows[1]["ay"]) / max(abs(rows[0]["ay"]), 1e-9),
+           "steer_diff": rows[0]["steer"] - rows[1]["steer"],
+           "steer_diff_rel": (rows[0]["steer"] - rows[1]["steer"]) / max(abs(rows[0]["steer"]), 1e-9),
+           "rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.abs(d).max()),
+           "rms_steady": float(np.sqrt(np.mean(d[steady] ** 2)))}
+    bal = steady_speed(scs[0])
+    drv = scs[0].driver
+    ph = phs[0]
+    same = all(sc.driver == scs[0].driver for sc in scs)
+    entry = drv["path"]["segments"][0].get("straight", 0.0)
     lines = [
         "# The paper's turn: double wishbone and MacPherson cars compared", "",
-        f"Manoeuvre: a {R:g} m-radius left turn entered from a {drv['path']['segments'][0].get('straight', 0):g} m "
-        f"straight, gear {scs[0].initial.gear} fixed, throttle {drv['throttle']:g} held, clutch idle, "
-        f"the paper's proportional driver (steering on the lateral error of the nose, gain "
-        f"{drv.get('gain')} rad/m, nose point {drv.get('preview')} m ahead of the CG). Runs of "
-        f"{t_end:.1f} s of simulation time through the ROS graph (lockstep), recorded to "
-        f"{', '.join(os.path.basename(b) for b in bags)}.", "",
-        f"Initial condition: straight-line speed {scs[0].initial.speed:.2f} m/s. The power balance "
-        f"eta P_engine(v) = (1/2 rho CdA v^2 + Crr m g) v at this throttle in gear {scs[0].initial.gear} "
-        f"gives {v_bal:.2f} m/s (rev limit at {v_lim:.2f} m/s: the balance lies in the rev "
-        f"limiter's band).", "",
-        "Vehicles: 1050 kg, 112 kW, rear-wheel drive, 205/60R15 tyres (Magic Formula, Pacejka's "
-        "Table A3.1 set); see vehicle_sim/vehicle_sim/vehicles/*.yaml.", "",
-        f"Steady part (t >= {t_steady:.1f} s):", "",
-        "| car | speed (m/s) | lateral acc. v r (m/s^2) | v^2/R (m/s^2) | deviation | steering (deg) | "
-        "steering p-p last 10 s (deg) | max sliding wheels | max FR utilisation |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
-        lines.append(f"| {r['car']} | {r['speed']:.2f} | {r['ay']:.3f} | {r['v2r']:.3f} | "
-                     f"{100 * (r['ay'] / r['v2r'] - 1):+.2f} % | {r['steer']:.2f} | {r['p2p']:.3f} | "
-                     f"{r['sliding']} | {r['util']:.3f} |")
-    lines += ["", f"Steady lateral accelerations differ by {100 * ay_diff:.2f} %; steering histories "
-              f"differ by {steer_rms:.2f} deg RMS ({steer_max:.2f} deg at most).", "",
+        "Falcinelli and Inaudi (MODEL.md §6) drive two cars, one with double wishbones and one with "
+        "MacPherson struts, through the same constant-radius turn with the same proportional driver "
+        "and find that they respond almost identically. This is that experiment, run through the ROS "
+        "graph (simulator, paper driver and recorder as separate processes, lockstep).", "",
+        "## Manoeuvre", "",
+        f"- Path: {entry:g} m straight, a **{R:g} m-radius** {'left' if ph['left'] else 'right'} arc of "
+        f"{ph['arc_angle']:.0f} deg, then straight again (enter, hold and leave the turn).",
+        f"- Gear **{scs[0].initial.gear}** fixed, throttle **{drv['throttle']:g}** held, clutch idle.",
+        f"- Driver: the paper's proportional controller, steering-wheel angle = gain x lateral error of "
+        f"the nose point; gain {drv.get('gain')} rad/m, nose point {drv.get('preview')} m ahead of the CG"
+        f"{', the same for both cars' if same else ' (NOT the same for both cars)'}.",
+        f"- Road: flat, friction {scs[0].road.get('friction', 1.2)}. Runs of {min(s['odom'][-1, 0] for s in series):.1f} s "
+        f"of simulation time, recorded to {', '.join(os.path.basename(b) for b in bags)}.", "",
+        "## Initial condition: the power balance", "",
+        f"The car starts on the straight at the speed where the power the engine delivers to the driven "
+        f"wheels meets the power driving requires, eta T_e(w) w = (1/2 rho CdA v^2 + Crr N) v (1 + kappa), "
+        f"with the engine speed w = i v (1 + kappa) / r and the driven tyres' slip kappa from the tyre "
+        f"model (vehicle_sim.core.equilibrium.straight_line_speed). In gear {bal['gear']} at throttle "
+        f"{bal['throttle']:g}: **v = {bal['speed']:.3f} m/s** ({3.6 * bal['speed']:.1f} km/h), engine "
+        f"{bal['engine_speed']:.1f} rad/s ({bal['engine_speed'] * 30 / math.pi:.0f} rpm), slip "
+        f"{100 * bal['slip']:.2f} %, {bal['power'] / 1e3:.1f} kW at the wheels."
+        + (" The balance lies in the rev limiter's band (the last 20 rad/s below the limit, where the "
+           f"fuel is cut progressively): without slip the limit is reached at {bal['limit_speed']:.2f} m/s, "
+           "so in this gear the engine could pull faster but for the limiter." if bal["rev_limited"] else ""),
+        ""]
+    if bal.get("given") is not None:
+        lines += [f"(The scenarios give the initial speed as a number, {bal['given']:.3f} m/s.)", ""]
+    lines += ["## Vehicles", "",
+              "| car | front | rear | mass (kg) | wheelbase (m) | steering ratio | front camber gain (deg / 25 mm bump) | tyres | gears, final drive |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for v in vrows:
+        lines.append(f"| {v['name']} | {v['front']} | {v['rear']} | {v['mass']:.0f} | {v['wheelbase']:.3f} | "
+                     f"{v['ratio']:.2f}:1 | {v['camber']:+.3f} | 205/60R15, {v['tire']} | "
+                     f"{', '.join(f'{g:g}' for g in v['gears'])}; {v['final']:g} |")
+    lines += ["", "Both: about 112 kW (150 hp), rear-wheel drive, open differential, the same mass, CG, rear "
+              "axle, tyres (Magic Formula, Pacejka's Table A3.1 set), wheel rates, damping ratios, roll "
+              "stiffness split and steering ratio; only the front linkage differs "
+              "(vehicle_sim/vehicle_sim/vehicles/*.yaml).", "",
+              "## Results", "",
+              f"Steady part: from 40 % of the arc until the nose point is 10 m from its end "
+              f"(t = {ph['t_steady'][0]:.1f} to {ph['t_steady'][1]:.1f} s). Arc entry at t = {ph['t_in']:.1f} s, "
+              f"exit at t = {ph['t_out']:.1f} s. Kinematic (Ackermann) steering-wheel angle i_s L / R = "
+              f"{ackermann:.2f} deg.", "",
+              "| car | speed (m/s) | a_y = v r (m/s^2) | v^2/R (m/s^2) | a_y vs v^2/R | steering (deg) | of which understeer (deg) "
+              "| settles in (s) | steering p-p, 2nd half of steady part (deg) | outer front utilisation steady / max | max sliding wheels (time) | exit speed (m/s) |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for lab, r in zip(labels, rows):
+        lines.append(f"| {lab} | {r['speed']:.2f} | {r['ay']:.3f} | {r['v2r']:.3f} | {100 * (r['ay'] / r['v2r'] - 1):+.2f} % | "
+                     f"{r['steer']:.2f} | {r['understeer']:.2f} | {r['settle']:.1f} | {r['p2p']:.4f} | "
+                     f"{r['util_steady']:.3f} / {r['util_max']:.3f} | {r['sliding_max']} ({r['sliding_time']:.2f} s) | "
+                     f"{r['exit_speed']:.3f} |")
+    lines += ["", "Comparison of the two cars:", "",
+              f"- steady lateral accelerations differ by **{100 * cmp['ay_diff']:.2f} %**;",
+              f"- steady steering differs by **{cmp['steer_diff']:+.2f} deg ({100 * cmp['steer_diff_rel']:+.1f} %)**, "
+              f"{cmp['rms_steady']:.2f} deg RMS over the steady part;",
+              f"- the steering histories differ by {cmp['rms']:.2f} deg RMS over the whole run, {cmp['max']:.2f} deg at most;",
+              f"- after the exit both are back at the straight-line speed: {rows[0]['exit_speed']:.3f} and "
+              f"{rows[1]['exit_speed']:.3f} m/s against {bal['speed']:.3f} m/s from the power balance.", "",
               "Figures: " + ", ".join(os.path.basename(p) for p in paths) + "."]
     rep = os.path.join(out, "report.md")
     with open(rep, "w") as f:
         f.write("\n".join(lines) + "\n")
-    return paths + [rep], rows, ay_diff
+    return paths + [rep], rows, cmp
 
 
 def main(argv=None):

@@ -513,9 +513,9 @@ def launch_argv(scenario, namespace, topics, output):
 EXAMPLES = {
     # name: (vehicle, driver spec, initial, duration s)
     "paper_turn_double_wishbone": ("paper_double_wishbone", {"type": "paper"},
-                                   {"x": 0.0, "y": 0.0, "yaw": 0.0, "speed": 20.0, "gear": 3}, 30.0),
+                                   {"x": 0.0, "y": 0.0, "yaw": 0.0, "speed": 20.0, "gear": 3}, 36.0),
     "paper_turn_macpherson": ("paper_macpherson", {"type": "paper"},
-                              {"x": 0.0, "y": 0.0, "yaw": 0.0, "speed": 20.0, "gear": 3}, 30.0),
+                              {"x": 0.0, "y": 0.0, "yaw": 0.0, "speed": 20.0, "gear": 3}, 36.0),
     "double_lane_change": ("paper_double_wishbone", {"type": "double_lane_change", "speed": 22.2, "gear": 3},
                            {"x": 0.0, "y": 0.0, "yaw": 0.0, "speed": 22.2, "gear": 3}, 12.0),
 }
