@@ -27,7 +27,8 @@ def test_figures_and_report_from_the_example_recordings(tmp_path):
         assert r["settle"] < 10.0                          # s after the arc entry
         assert r["exit_steer"] < 0.05                      # deg: straight ahead again after the exit
     assert cmp["ay_diff"] < 0.05                           # the two cars turn alike ...
-    assert abs(cmp["steer_diff_rel"]) < 0.10               # ... and steer alike
+    assert abs(cmp["steer_diff_rel"]) < 0.03               # ... and steer alike (measured 0.7 %)
+    assert cmp["rms"] < 0.5                                # deg, over the whole run (measured 0.12)
     text = open(os.path.join(tmp_path, "report.md")).read()
     assert "power balance" in text and "150 m-radius" in text and "the same for both cars" in text
 

@@ -165,16 +165,23 @@ def _plots(series, labels, phs, out, ackermann):
     outer = "FR" if ph["left"] else "FL"
     paths = []
 
-    fig, ax = plt.subplots(figsize=(8, 4.2))
+    fig, (ax, ad) = plt.subplots(2, 1, figsize=(8, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     _phase_marks(ax, ph)
+    _phase_marks(ad, ph, label=False)
     for s, lab in zip(series, labels):
         ax.plot(s["cmd"][:, 0], np.degrees(s["cmd"][:, 1]), label=lab)
     ax.axhline(ackermann, color="k", ls="--", lw=0.8, label=f"kinematic (Ackermann) i_s L / R = {ackermann:.1f} deg")
-    ax.set_xlabel("time (s)")
     ax.set_ylabel("steering-wheel angle (deg, + left)")
     ax.set_title(f"Fig. 2: steering-wheel deflection, R = {R:g} m")
-    ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="center right")
+    t = series[0]["cmd"][:, 0]
+    diff = np.degrees(series[0]["cmd"][:, 1] - np.interp(t, series[1]["cmd"][:, 0], series[1]["cmd"][:, 1]))
+    ad.plot(t, diff, color="k", lw=1)
+    ad.set_ylabel("difference (deg)", fontsize=9)
+    ad.set_title(f"{labels[0]} minus {labels[1]}", fontsize=9)
+    ad.set_xlabel("time (s)")
+    for a in (ax, ad):
+        a.grid(True, alpha=0.3)
     paths.append(_save(plt, fig, out, "fig2_steering.png"))
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)

@@ -14,7 +14,8 @@
 # The front tie rod's inner point was placed (length and height) so that
 # the front toe stays within 0.012 deg over +-50 mm of wheel travel: with
 # the source points the toe curve was parabolic (up to 0.3 deg toe-out
-# at +-50 mm on car A), which steered the cars differently in roll.
+# at +-50 mm on car A), which steered the cars differently in roll. Car A's
+# front also has car B's roll centre height and camber gain (see front:).
 #
 # Frames and units: body frame B at the chassis CG, x forward, y left, z up
 # (REP 103); SI units; hardpoints in each axle's frame (see config.py).
@@ -29,7 +30,7 @@ chassis:
   mass: 884.0      # kg, the chassis alone (without suspension parts)
   inertia: [[320.0, 0.0, 0.0], [0.0, 1150.0, 0.0], [0.0, 0.0, 1250.0]]   # kg m^2 about its CG, body axes
 steering:
-  rack_travel_per_steering_wheel_angle: 0.009301   # m of rack travel (+ left) per rad of steering wheel (+ left turn)
+  rack_travel_per_steering_wheel_angle: 0.009275   # m of rack travel (+ left) per rad of steering wheel (+ left turn)
 aero:
   air_density: 1.2            # kg/m^3
   drag_area: 0.6              # m^2, Cd A (Cd 0.32, A 1.9 m^2)
@@ -43,7 +44,14 @@ front:
   # (Project Chrono BMW_E90_DoubleWishbone.cpp, SAE 2007-01-0818) mirrored
   # front-to-back (x -> -x), so that its side-view geometry, anti-lift at the
   # rear, becomes anti-dive at the front; the toe link becomes the steering
-  # tie rod, ahead of the axle.
+  # tie rod, ahead of the axle. Then, so that the two cars differ in linkage
+  # type rather than in front-view geometry, the inner pivots were moved to
+  # give the strut front's kinematic roll centre (19 mm above the ground at
+  # design, 19 mm mean over +-30 mm of roll travel; 56 mm before) and camber
+  # gain (-0.35 deg per 25 mm bump; -0.07 before): lower arm inner pivots
+  # 26.5 mm lower, upper arm inner pivots 30.1 mm lower and 1.4 mm inboard;
+  # tie-rod inner point placed for flat toe. Spring, damper, stops, bar,
+  # preload and rack gain re-sized to the same targets.
   x: 1.176                  # m, front axle along body x
   wheel_center_z: -0.22     # m
   steered: true
@@ -52,13 +60,13 @@ front:
     static_camber: -0.0087  # rad (-0.5 deg)
     static_toe: 0.0         # rad
     hardpoints:             # left corner, axle frame (m)
-      lower_front: [0.1778, 0.25908, -0.12446]
-      lower_rear: [-0.22352, 0.41148, -0.07874]
+      lower_front: [0.17780, 0.25908, -0.15096]   # source z -0.12446
+      lower_rear: [-0.22352, 0.41148, -0.10524]   # source z -0.07874
       lower_outer: [0.01778, 0.64389, -0.127]
-      upper_front: [0.0508, 0.40132, 0.11684]
-      upper_rear: [-0.14986, 0.4572, 0.0635]
+      upper_front: [0.05080, 0.39992, 0.08674]    # source y 0.40132, z 0.11684
+      upper_rear: [-0.14986, 0.45580, 0.03340]    # source y 0.4572, z 0.0635
       upper_outer: [-0.01397, 0.65024, 0.08636]
-      tie_rod_inner: [0.2235, 0.19560, -0.02406]   # moved 62.2 mm inboard and raised 16.6 mm from the source: no bump steer over +-50 mm
+      tie_rod_inner: [0.22350, 0.20408, -0.05849]   # placed for flat toe: within 0.01 deg over +-50 mm
       tie_rod_outer: [0.1524, 0.65786, -0.04572]
       wheel_center: [0.0, 0.7493, 0.0]
       arb_link: [0.06, 0.55, -0.125]
@@ -73,15 +81,15 @@ front:
         body_point: [0.09906, 0.508, 0.36576]
         part: lower_arm
         part_point: [0.08382, 0.56388, -0.127]
-        damper: {coefficient: 1799.0}          # N s/m
-        bump_stop: {length: 0.4454, stiffness: 2.0e+6, exponent: 2.0}   # N/m^2
-        rebound_stop: {length: 0.5638, stiffness: 2.0e+6, exponent: 2.0}
+        damper: {coefficient: 1836.8}          # N s/m
+        bump_stop: {length: 0.4459, stiffness: 2.0e+6, exponent: 2.0}   # N/m^2
+        rebound_stop: {length: 0.5631, stiffness: 2.0e+6, exponent: 2.0}
       - name: spring
         body_point: [0.12446, 0.44704, 0.09906]
         part: lower_arm
         part_point: [0.11176, 0.46736, -0.17526]
-        spring: {stiffness: 61350.0, preload: 4042.7}  # N/m; N at the design length
-  anti_roll_bar: {stiffness: 439.0, lever_arm: 0.2}   # N m/rad of bar twist; m
+        spring: {stiffness: 62855.7, preload: 4099.0}  # N/m; N at the design length
+  anti_roll_bar: {stiffness: 457.3, lever_arm: 0.2}   # N m/rad of bar twist; m
   tire:
     unloaded_radius: 0.313
     vertical_stiffness: 200000.0

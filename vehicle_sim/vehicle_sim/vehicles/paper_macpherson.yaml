@@ -14,7 +14,8 @@
 # The front tie rod's inner point was placed (length and height) so that
 # the front toe stays within 0.012 deg over +-50 mm of wheel travel: with
 # the source points the toe curve was parabolic (up to 0.3 deg toe-out
-# at +-50 mm on car A), which steered the cars differently in roll.
+# at +-50 mm on car A), which steered the cars differently in roll. Car A's
+# front also has car B's roll centre height and camber gain.
 #
 # Frames and units: body frame B at the chassis CG, x forward, y left, z up
 # (REP 103); SI units; hardpoints in each axle's frame (see config.py).
