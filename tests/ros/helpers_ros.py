@@ -2,16 +2,10 @@
 
 import os
 
+from vehicle_sim.testing import STATE_TOPICS  # noqa: F401  (re-exported for the test modules)
+
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENARIOS = os.path.join(REPO, "scenarios")
-
-STATE_TOPICS = {
-    "odom": "nav_msgs/msg/Odometry", "pose": "geometry_msgs/msg/PoseStamped",
-    "tire_states": "vehicle_sim_msgs/msg/TireStates", "suspension_state": "vehicle_sim_msgs/msg/SuspensionState",
-    "powertrain_state": "vehicle_sim_msgs/msg/PowertrainState", "imu": "sensor_msgs/msg/Imu",
-    "joint_states": "sensor_msgs/msg/JointState", "/tf": "tf2_msgs/msg/TFMessage",
-    "/clock": "rosgraph_msgs/msg/Clock",
-}
 
 
 def full(ns, key):

@@ -31,13 +31,7 @@ import time
 
 from . import testing
 
-STATE_TOPICS = {
-    "odom": "nav_msgs/msg/Odometry", "pose": "geometry_msgs/msg/PoseStamped",
-    "tire_states": "vehicle_sim_msgs/msg/TireStates", "suspension_state": "vehicle_sim_msgs/msg/SuspensionState",
-    "powertrain_state": "vehicle_sim_msgs/msg/PowertrainState", "imu": "sensor_msgs/msg/Imu",
-    "joint_states": "sensor_msgs/msg/JointState", "/tf": "tf2_msgs/msg/TFMessage",
-    "/clock": "rosgraph_msgs/msg/Clock",
-}
+STATE_TOPICS = testing.STATE_TOPICS
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 
 
