@@ -234,9 +234,20 @@ def _vehicle_rows(scs):
         rows.append({"name": v.name, "front": fr["suspension"]["type"], "rear": v.raw["rear"]["suspension"]["type"],
                      "mass": v.total_mass, "wheelbase": v.wheelbase, "ratio": ratio, "camber": camber,
                      "tire": f"{tire.get('model', 'magic_formula')}, R0 {tire['unloaded_radius']:g} m",
+                     "tire_data": tire, "tir": os.path.basename(tire.get("tir_file", "pacejka_205_60R15.tir")),
                      "gears": pt["gearbox"]["ratios"], "final": pt["final_drive"]["ratio"],
                      "layout": pt.get("layout", "")})
     return rows
+
+
+def _tire_line(v, road_mu):
+    t = v["tire_data"]
+    return (f"Tyres: 205/60R15, {t.get('model', 'magic_formula').replace('_', ' ')} "
+            f"(coefficients {v['tir']}: Pacejka, Tyre and Vehicle Dynamics, 2nd ed., Table A3.1), "
+            f"unloaded radius {t['unloaded_radius']:g} m, vertical stiffness {t['vertical_stiffness'] / 1e3:g} kN/m, "
+            f"relaxation lengths {t.get('relaxation_length_longitudinal')} m / {t.get('relaxation_length_lateral')} m "
+            f"(longitudinal / lateral), rolling resistance {t.get('rolling_resistance', 0.012)}; road friction "
+            f"{road_mu} (the tyre's friction is capped by the road's).")
 
 
 def analyse(bags, scenarios, out):
@@ -310,6 +321,7 @@ def analyse(bags, scenarios, out):
               "axle, tyres (Magic Formula, Pacejka's Table A3.1 set), wheel rates, damping ratios, roll "
               "stiffness split and steering ratio; only the front linkage differs "
               "(vehicle_sim/vehicle_sim/vehicles/*.yaml).", "",
+              _tire_line(vrows[0], scs[0].road.get("friction", 1.2)), "",
               "## Results", "",
               f"Steady part: from 40 % of the arc until the nose point is 10 m from its end "
               f"(t = {ph['t_steady'][0]:.1f} to {ph['t_steady'][1]:.1f} s). Arc entry at t = {ph['t_in']:.1f} s, "
