@@ -103,3 +103,14 @@ def test_initial_speed_from_the_power_balance_depends_on_gear_and_road(tmp_path)
         return sc.initial.speed
     assert speed(2, 1.2) < speed(3, 1.2) < speed(4, 1.2)
     assert speed(3, 0.6) < speed(3, 1.2)            # more slip on a slippery road: lower road speed
+
+
+def test_vsim_check_reports_the_power_balance_and_fails_on_a_bad_file(tmp_path, capsys):
+    from vehicle_sim import cli
+    bad = write(tmp_path, "vehicle: paper_macpherson\ninitial: {gear: 0, speed: {power_balance: {throttle: 0.9}}}\n")
+    good = os.path.join(REPO, "scenarios", "paper_turn_macpherson.yaml")
+    assert cli.main(["check", good]) == 0
+    out = capsys.readouterr().out
+    assert "from the power balance in gear 3 at throttle 0.9" in out and "rev limiter" in out
+    assert cli.main(["check", good, bad]) == 2
+    assert "FAIL" in capsys.readouterr().out

@@ -448,6 +448,12 @@ def cmd_check(args):
             drv = sc.driver.get("type") if sc.driver else "external"
             print(f"ok   {sc.path}: {sc.name}, vehicle {os.path.basename(sc.vehicle)}, driver {drv}, "
                   f"mode {sc.mode}, duration {sc.duration} s")
+            b = sc.initial.speed_from
+            if b is not None:
+                print(f"     initial speed {b['speed']:.3f} m/s from the power balance in gear {b['gear']} at "
+                      f"throttle {b['throttle']:g}: engine {b['engine_speed']:.1f} rad/s, slip "
+                      f"{100 * b['slip']:.2f} %, {b['power'] / 1e3:.1f} kW at the wheels"
+                      f"{', in the rev limiter band' if b['rev_limited'] else ''}")
         except S.ScenarioError as e:
             print(f"FAIL {e}")
             status = 2
