@@ -73,7 +73,7 @@ def realtime_case(publish_rate, duration, subscribe="all", priority=0):
         s = _summary(sim)
         odom = cols["odom"]
         # steady part: drop the first and last second
-        w = [t for t in odom.wall if odom.wall[0] + 1.0 <= t <= odom.wall[-1] - 1.0] if len(odom) else []
+        w = [t for t in odom.received if odom.received[0] + 1.0 <= t <= odom.received[-1] - 1.0] if len(odom) else []
         res = {"publish_rate": publish_rate, "duration": duration,
                "real_time_factor": s["real_time_factor"], "late_tick_fraction": s["late_tick_fraction"],
                "late_ticks": s["late_ticks"], "ticks": s["ticks"], "max_lateness_ms": s["max_lateness_ms"],

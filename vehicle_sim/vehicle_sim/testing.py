@@ -194,7 +194,10 @@ def expect_rate(times, rate, tolerance=0.02, what="rate"):
 # ----------------------------------------------------------------------------- collectors
 
 class Collector:
-    """Messages of one topic with their wall-clock receive times (``time.monotonic``).
+    """Messages of one topic with their wall-clock receive times: ``wall`` when the
+    callback ran (``time.monotonic``), ``received`` when the middleware received the
+    message (s, system clock; free of this process's executor backlog, so arrival
+    rates measured on it do not depend on how busy the test process is).
 
     ``raw=True`` keeps the serialized CDR bytes (``data``) and deserializes lazily into
     ``messages``."""
@@ -203,14 +206,17 @@ class Collector:
         self.topic, self.msg_type, self.raw = topic, msg_type, raw
         self.data: list = []
         self.wall: list[float] = []
+        self.received: list[float] = []
         self._msgs_cache = None
         self.enabled = True
         self.sub = env.node.create_subscription(msg_type, topic, self._cb, qos, raw=raw)
 
-    def _cb(self, m):
+    def _cb(self, m, info):
+        # (rclpy passes the rmw message info to a two-argument callback)
         if self.enabled:
             self.data.append(m)
             self.wall.append(time.monotonic())
+            self.received.append(info["received_timestamp"] * 1e-9)
             self._msgs_cache = None
 
     @property
@@ -229,6 +235,7 @@ class Collector:
     def clear(self):
         self.data.clear()
         self.wall.clear()
+        self.received.clear()
         self._msgs_cache = None
 
     def publisher_count(self):
