@@ -5,11 +5,12 @@
 # speed where available and required power meet in 3rd gear at that throttle.
 #
 # Why these numbers (the paper gives none): 3rd gear at 90 % throttle puts the car at
-# about 30.6 m/s (110 km/h); on a 150 m radius that is 6.1 m/s^2 (0.62 g), a brisk
-# but sub-limit turn (outer front tyre at about 65 % of its grip), where the paper's
-# premise -- small deflections about equilibrium -- holds and the two cars should
-# respond alike. 270 degrees of arc (23 s) leave about 15 s of steady turning after the
-# driver settles; 300 m of exit straight show the recovery.
+# about 30.6 m/s (110 km/h); the car slows to about 30.2 m/s in the turn, and on a
+# 150 m radius that is 6.1 m/s^2 (0.62 g), a brisk but sub-limit turn (outer front tyre
+# at about 65 % of its grip), where the paper's premise -- small deflections about
+# equilibrium -- holds and the two cars should respond alike. 270 degrees of arc (23 s)
+# leave about 13 s of steady turning after the driver settles; 300 m of exit straight
+# show the recovery.
 name: paper_turn_macpherson
 description: "Paper's turn: 150 m radius, entered, held for 270 deg and left; 3rd gear, throttle 0.9"
 vehicle: paper_macpherson

@@ -86,29 +86,31 @@ def test_top_speed_with_a_constant_power_engine_matches_the_power_balance_within
     assert abs(speeds[-1] / v_top - 1.0) < 0.01
 
 
-@pytest.mark.parametrize("name,gear,mu", [(CARS[0], 3, 1.0), (CARS[1], 2, 1.2), (CARS[1], 4, 0.6)])
-def test_power_balance_speed_is_the_full_models_steady_straight_line_speed(name, gear, mu):
+@pytest.mark.parametrize("name,gear,throttle,mu,tol", [(CARS[0], 3, 0.9, 1.0, 5e-4), (CARS[1], 2, 0.9, 1.2, 5e-4),
+                                                        (CARS[1], 4, 0.9, 0.6, 5e-4), (CARS[0], 5, 0.15, 1.2, 1e-3)])
+def test_power_balance_speed_is_the_full_models_steady_straight_line_speed(name, gear, throttle, mu, tol):
     """equilibrium.straight_line_speed (engine map with its rev limiter, drag,
     lift, rolling resistance, tyre slip from the tyre model) against the full
     model driven straight at that throttle and gear from that speed: the speed
-    stays within 0.05 % (a balance without tyre slip is 0.7-1.2 % off here,
-    because the balance lies in the rev limiter's band)."""
+    stays within 0.05 % in the rev limiter's band (where a balance without
+    tyre slip would be 0.7-1.2 % off) and within 0.1 % at part throttle in
+    5th, below the limiter (a shallow balance the car approaches slowly)."""
     from vehicle_sim.core.equilibrium import straight_line_speed
     from vehicle_sim.core.model import VehicleModel
     v = C.reference_vehicle(name)
     road = terrain.plane(mu=mu)
-    bal = straight_line_speed(VehicleModel(v, terrain=road), gear, 0.9)
-    assert bal["rev_limited"] and 0.0 < bal["slip"] < 0.02
+    bal = straight_line_speed(VehicleModel(v, terrain=road), gear, throttle)
+    assert bal["rev_limited"] == (throttle == 0.9) and 0.0 < bal["slip"] < 0.02
     sim = Simulator(v, terrain=road)
     sim.reset(speed=bal["speed"], gear=gear)
-    speeds = run(sim, 15.0, Command(throttle=0.9, gear=gear), record=lambda s: s.outputs()["speed"])
-    print(f"gear {gear}, mu {mu}: balance {bal['speed']:.4f} m/s, simulated {speeds[-1]:.4f} m/s "
-          f"(slip {100 * bal['slip']:.2f} %)")
+    speeds = run(sim, 15.0, Command(throttle=throttle, gear=gear), record=lambda s: s.outputs()["speed"])
+    print(f"gear {gear}, throttle {throttle}, mu {mu}: balance {bal['speed']:.4f} m/s, simulated "
+          f"{speeds[-1]:.4f} m/s (slip {100 * bal['slip']:.2f} %)")
     assert abs(speeds[-1] - speeds[-100]) < 0.002                 # settled
-    assert max(abs(x / bal["speed"] - 1.0) for x in speeds) < 5e-4
+    assert max(abs(x / bal["speed"] - 1.0) for x in speeds) < tol
 
 
-def test_power_balance_rejects_neutral_and_a_throttle_too_small_to_hold_speed():
+def test_power_balance_rejects_neutral_and_a_throttle_too_small_to_hold_speed_without_idle_governor():
     from vehicle_sim.core.equilibrium import straight_line_speed
     from vehicle_sim.core.model import VehicleModel
     m = VehicleModel(C.reference_vehicle(CARS[0]))
@@ -116,8 +118,33 @@ def test_power_balance_rejects_neutral_and_a_throttle_too_small_to_hold_speed():
         straight_line_speed(m, 0, 0.9)
     with pytest.raises(ValueError, match="throttle 1.5"):
         straight_line_speed(m, 3, 1.5)
-    with pytest.raises(ValueError, match="cannot hold"):
-        straight_line_speed(m, 5, 0.0)
+    # closed throttle: the idle governor holds the engine near idle, about 6 m/s in 5th
+    idle = straight_line_speed(m, 5, 0.0)
+    assert 0.9 < idle["engine_speed"] / m.packed.pt[pw.P_IDLE_SPEED] < 1.0
+    no_idle = variant(CARS[0], lambda d: d["powertrain"]["engine"].__setitem__("idle_gain", 0.0))
+    with pytest.raises(ValueError, match="cannot hold any speed in gear 5"):
+        straight_line_speed(VehicleModel(no_idle), 5, 0.0)
+
+
+def test_power_balance_reads_the_road_where_the_car_starts_and_honours_paper_mode():
+    from vehicle_sim.core.equilibrium import straight_line_speed
+    from vehicle_sim.core.model import VehicleModel
+    v = C.reference_vehicle(CARS[1])
+    ice_here = terrain.plane(mu=1.2, patches=[(-50.0, 50.0, -50.0, 50.0, 0.3)])
+    at_origin = straight_line_speed(VehicleModel(v, terrain=ice_here), 3, 0.9)
+    far_away = straight_line_speed(VehicleModel(v, terrain=ice_here), 3, 0.9, x=500.0)
+    dry = straight_line_speed(VehicleModel(v, terrain=terrain.plane(mu=1.2)), 3, 0.9)
+    assert far_away["speed"] == pytest.approx(dry["speed"], rel=1e-9)
+    assert at_origin["slip"] > 2 * dry["slip"] and at_origin["speed"] < dry["speed"]
+    # paper mode: half-shaft torque straight to the contact, no slip; against the full model
+    pv = variant(CARS[1], lambda d: d["powertrain"].__setitem__("mode", "paper"))
+    bal = straight_line_speed(VehicleModel(pv), 3, 0.9)
+    assert bal["slip"] == 0.0
+    sim = Simulator(pv)
+    sim.reset(speed=bal["speed"], gear=3)
+    speeds = run(sim, 10.0, Command(throttle=0.9, gear=3), record=lambda s: s.outputs()["speed"])
+    print(f"paper mode: balance {bal['speed']:.4f} m/s, simulated {speeds[-1]:.4f} m/s")
+    assert max(abs(x / bal["speed"] - 1.0) for x in speeds) < 5e-4
 
 
 def _braking(v, pedal=0.35, speed=25.0, seconds=2.0):

@@ -1,10 +1,13 @@
 """vehicle_sim.paper turns two recordings of the paper's turn into figures and a report
-(the shipped example recordings, made through the ROS graph by
-``python -m vehicle_sim.recorder --make-examples``), and the paper's result holds in
-them: a_y = v^2/R in the steady turn, no limit cycle, the two cars alike."""
+(the shipped example recordings, made by ``python -m vehicle_sim.recorder
+--make-examples`` with the ROS-free Simulator in the format the ROS graph records; the
+demo's own recordings through the ROS graph are bit-identical in content, see
+tests/ros/test_lockstep.py), and the paper's result holds in them: a_y = v^2/R in the
+steady turn, no limit cycle, the two cars alike."""
 import os
 
 import numpy as np
+import pytest
 
 from vehicle_sim import paper
 
@@ -37,3 +40,46 @@ def test_steady_speed_reports_the_scenarios_power_balance():
     b = paper.steady_speed(os.path.join(REPO, "scenarios", "paper_turn_macpherson.yaml"))
     assert b["gear"] == 3 and b["throttle"] == 0.9 and b["rev_limited"]
     assert 25.0 < b["speed"] < b["limit_speed"]
+
+
+def _recordings(tmp_path, direction, duration):
+    """A right- or left-hand variant of the paper's turn, recorded for both cars with the
+    ROS-free recorder (vehicle_sim.recorder.make_recording), and its scenario files."""
+    import yaml
+
+    from vehicle_sim import recorder
+    from vehicle_sim import scenario as S
+    bags, scenarios = [], []
+    for name in SCENARIOS:
+        raw = yaml.safe_load(open(os.path.join(REPO, "scenarios", f"{name}.yaml")))
+        raw["vehicle"] = os.path.join(REPO, "vehicle_sim", "vehicle_sim", "vehicles", raw["vehicle"] + ".yaml")
+        raw["driver"]["path"]["segments"] = [{"straight": 50.0},
+                                             {"arc": {"radius": 150.0, "angle_deg": 120.0, "direction": direction}},
+                                             {"straight": 200.0}]
+        raw["duration"] = duration
+        path = tmp_path / f"{name}_{direction}.yaml"
+        path.write_text(yaml.safe_dump(raw))
+        sc = S.load(str(path))
+        ini = {"x": 0.0, "y": 0.0, "yaw": 0.0, "speed": sc.initial.speed, "gear": sc.initial.gear}
+        bag = str(tmp_path / f"{name}_{direction}.mcap")
+        recorder.make_recording(bag, sc.vehicle, sc.driver, ini, duration, road=sc.road, log=lambda *a: None)
+        bags.append(bag)
+        scenarios.append(str(path))
+    return bags, scenarios
+
+
+def test_a_right_hand_turn_reads_like_a_left_hand_one(tmp_path):
+    right = paper.analyse(*_recordings(tmp_path, "right", 16.0), str(tmp_path / "right"))
+    left = paper.analyse(*_recordings(tmp_path, "left", 16.0), str(tmp_path / "left"))
+    for r, lft in zip(right[1], left[1]):
+        assert r["outer"] == "FL" and lft["outer"] == "FR"
+        assert r["ay"] > 5.0 and abs(r["ay"] / r["v2r"] - 1.0) < 0.02
+        assert r["steer"] == pytest.approx(lft["steer"], rel=0.02) and r["understeer"] > 0.0
+    assert "150 m-radius** right arc" in open(tmp_path / "right" / "report.md").read()
+
+
+def test_a_recording_that_ends_in_the_turn_does_not_claim_an_exit(tmp_path):
+    _, rows, _ = paper.analyse(*_recordings(tmp_path, "left", 10.0), str(tmp_path))
+    assert all(r["exit_speed"] is None and r["exit_steer"] is None for r in rows)
+    text = open(tmp_path / "report.md").read()
+    assert "the recording ends before the arc's end" in text and "the exit is not compared" in text

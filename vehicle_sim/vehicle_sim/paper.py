@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .core.powertrain import REV_BAND
 from .scenario import load as load_scenario
 
 CORNERS = ("FL", "FR", "RL", "RR")
@@ -68,18 +69,29 @@ def read(path):
 
 
 def steady_speed(scenario):
-    """The scenario's initial speed and how it was found: the power balance of
-    steady straight-line driving (vehicle_sim.core.equilibrium.straight_line_speed)."""
+    """The power balance of steady straight-line driving for a scenario
+    (vehicle_sim.core.equilibrium.straight_line_speed): the one its initial
+    speed was solved from (``given`` None), or, when the file gives the speed
+    as a number (``given``: that number), the balance in the driver's gear at
+    the driver's throttle for comparison; None when there is no such balance
+    (no forward gear or throttle known, or no balance)."""
     sc = scenario if not isinstance(scenario, str) else load_scenario(scenario)
-    if sc.initial.speed_from is None:
-        from .core import config as C
-        from .core.equilibrium import straight_line_speed
-        from .core.model import VehicleModel
-        throttle = float(sc.driver["throttle"])
-        r = straight_line_speed(VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain()),
-                                sc.initial.gear, throttle)
-        return dict(r, throttle=throttle, gear=sc.initial.gear, given=sc.initial.speed)
-    return dict(sc.initial.speed_from, given=None)
+    if sc.initial.speed_from is not None:
+        return dict(sc.initial.speed_from, given=None)
+    from .core import config as C
+    from .core.equilibrium import straight_line_speed
+    from .core.model import VehicleModel
+    drv = sc.driver or {}
+    gear = sc.initial.gear if sc.initial.gear > 0 else drv.get("gear")
+    throttle = drv.get("throttle")
+    if not isinstance(gear, int) or gear < 1 or not isinstance(throttle, (int, float)):
+        return None
+    try:
+        r = straight_line_speed(VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain()), gear,
+                                float(throttle), x=sc.initial.x, y=sc.initial.y)
+    except ValueError:
+        return None
+    return dict(r, throttle=float(throttle), gear=gear, given=sc.initial.speed)
 
 
 def phases(sc, odom):
@@ -114,28 +126,36 @@ def _between(series_t, a, b):
 
 
 def car_figures(s, ph, ackermann):
-    """The comparison figures of one car from its recording and phases."""
+    """The comparison figures of one car from its recording and phases. Steering,
+    understeer and lateral acceleration are counted positive towards the turn's
+    centre (a right-hand turn reads like a left-hand one). The exit figures are
+    None when the recording ends less than 2 s after the arc's end."""
     o, c, ty = s["odom"], s["cmd"], s["tires"]
     a, b = ph["t_steady"]
     R = ph["radius"]
+    sign = 1.0 if ph["left"] else -1.0
     outer = 1 if ph["left"] else 0                  # the outer front tyre: FR in a left turn
     so, sc_, st = _between(o[:, 0], a, b), _between(c[:, 0], a, b), _between(ty[:, 0], a, b)
-    ay = o[:, 3] * o[:, 4]
-    swa = np.degrees(c[:, 1])
+    ay = sign * o[:, 3] * o[:, 4]
+    swa = sign * np.degrees(c[:, 1])
     steer = float(swa[sc_].mean())
     mid = 0.5 * (a + b)
     p2p = float(np.ptp(swa[_between(c[:, 0], mid, b)]))
-    # settling: from the last time the steering was outside the band before the steady part
+    # settling time after the arc entry: the last time, up to the end of the steady
+    # part, that the steering was outside the band around its steady value
     after = c[:, 0] >= ph["t_in"]
     outside = after & (c[:, 0] <= b) & (np.abs(swa - steer) > SETTLE_BAND * abs(steer))
     t_settle = float(c[np.flatnonzero(outside)[-1], 0]) - ph["t_in"] if outside.any() else 0.0
+    exited = math.isfinite(ph["t_out"]) and o[-1, 0] >= ph["t_out"] + 2.0
     last = c[:, 0] >= c[-1, 0] - 1.0
     return {"speed": float(o[so, 3].mean()), "ay": float(ay[so].mean()),
             "v2r": float(np.mean(o[so, 3] ** 2)) / R, "steer": steer,
             "understeer": steer - ackermann, "p2p": p2p, "settle": t_settle,
             "util_steady": float(ty[st, 2 + outer].mean()), "util_max": float(ty[:, 2 + outer].max()),
-            "sliding_max": int(ty[:, 1].max()), "sliding_time": float(np.sum(ty[:, 1] > 0) * np.median(np.diff(ty[:, 0]))),
-            "exit_speed": float(o[-1, 3]), "exit_steer": float(np.abs(swa[last]).max()),
+            "sliding_max": int(ty[:, 1].max()),
+            "sliding_time": float(np.sum(ty[:, 1] > 0) * np.median(np.diff(ty[:, 0]))),
+            "exit_speed": float(o[-1, 3]) if exited else None,
+            "exit_steer": float(np.abs(swa[last]).max()) if exited else None,
             "outer": CORNERS[outer]}
 
 
@@ -170,7 +190,9 @@ def _plots(series, labels, phs, out, ackermann):
     _phase_marks(ad, ph, label=False)
     for s, lab in zip(series, labels):
         ax.plot(s["cmd"][:, 0], np.degrees(s["cmd"][:, 1]), label=lab)
-    ax.axhline(ackermann, color="k", ls="--", lw=0.8, label=f"kinematic (Ackermann) i_s L / R = {ackermann:.1f} deg")
+    sign = 1.0 if ph["left"] else -1.0
+    ax.axhline(sign * ackermann, color="k", ls="--", lw=0.8,
+               label=f"kinematic (Ackermann) i_s L / R = {sign * ackermann:.1f} deg")
     ax.set_ylabel("steering-wheel angle (deg, + left)")
     ax.set_title(f"Fig. 2: steering-wheel deflection, R = {R:g} m")
     ax.legend(fontsize=8, loc="center right")
@@ -209,14 +231,22 @@ def _plots(series, labels, phs, out, ackermann):
         o = s["odom"]
         line, = ax.plot(o[:, 0], o[:, 3] * o[:, 4], label=f"{lab}: v r")
         on = _between(o[:, 0], p["t_in"], p["t_out"])
-        ax.plot(o[on, 0], o[on, 3] ** 2 / R, "--", lw=1, color=line.get_color(), label=f"{lab}: v^2 / R")
+        ax.plot(o[on, 0], (1.0 if p["left"] else -1.0) * o[on, 3] ** 2 / R, "--", lw=1, color=line.get_color(),
+                label=f"{lab}: v^2 / R")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("lateral acceleration (m/s^2)")
+    ax.set_ylabel("lateral acceleration (m/s^2, + left)")
     ax.set_title(f"Fig. 4: lateral acceleration, R = {R:g} m")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="center right")
     paths.append(_save(plt, fig, out, "fig4_lateral_acceleration.png"))
     return paths
+
+
+def _peak_power(vehicle):
+    """Full-throttle peak engine power (W) from the engine map, below the rev limiter."""
+    from .core import powertrain as pw
+    w = np.linspace(1.0, vehicle.pt[pw.P_REV_LIMIT] - REV_BAND, 2000)
+    return float(max(pw.engine_torque(vehicle.pt, x, 1.0, False)[0] * x for x in w))
 
 
 def _vehicle_rows(scs):
@@ -235,15 +265,29 @@ def _vehicle_rows(scs):
                      "mass": v.total_mass, "wheelbase": v.wheelbase, "ratio": ratio, "camber": camber,
                      "tire": f"{tire.get('model', 'magic_formula')}, R0 {tire['unloaded_radius']:g} m",
                      "tire_data": tire, "tir": os.path.basename(tire.get("tir_file", "pacejka_205_60R15.tir")),
+                     "power": _peak_power(v), "diff": pt.get("differential", {}).get("type", "open").replace("_", " "),
                      "gears": pt["gearbox"]["ratios"], "final": pt["final_drive"]["ratio"],
                      "layout": pt.get("layout", "")})
     return rows
 
 
+def _source(bag):
+    """Who made a recording: the note of ``recorder --make-examples``, else the ROS graph."""
+    from .bagtools import BagReader
+    meta = BagReader(bag, topics=()).metadata()
+    if meta.get("source"):
+        return meta["source"].split(":")[-1].strip()
+    return "simulator, driver and recorder nodes through the ROS graph"
+
+
 def _tire_line(v, road_mu):
     t = v["tire_data"]
-    return (f"Tyres: 205/60R15, {t.get('model', 'magic_formula').replace('_', ' ')} "
-            f"(coefficients {v['tir']}: Pacejka, Tyre and Vehicle Dynamics, 2nd ed., Table A3.1), "
+    model = t.get("model", "magic_formula")
+    coeffs = ""
+    if model == "magic_formula":
+        coeffs = f" (coefficients {v['tir']}" + (": Pacejka, Tyre and Vehicle Dynamics, 2nd ed., Table A3.1, "
+                                                  "a 205/60R15" if v["tir"] == "pacejka_205_60R15.tir" else "") + ")"
+    return (f"Tyres: {model.replace('_', ' ')}{coeffs}, width {t.get('width', 0.0):g} m, "
             f"unloaded radius {t['unloaded_radius']:g} m, vertical stiffness {t['vertical_stiffness'] / 1e3:g} kN/m, "
             f"relaxation lengths {t.get('relaxation_length_longitudinal')} m / {t.get('relaxation_length_lateral')} m "
             f"(longitudinal / lateral), rolling resistance {t.get('rolling_resistance', 0.012)}; road friction "
@@ -276,73 +320,95 @@ def analyse(bags, scenarios, out):
            "steer_diff_rel": (rows[0]["steer"] - rows[1]["steer"]) / max(abs(rows[0]["steer"]), 1e-9),
            "rms": float(np.sqrt(np.mean(d ** 2))), "max": float(np.abs(d).max()),
            "rms_steady": float(np.sqrt(np.mean(d[steady] ** 2)))}
-    bal = steady_speed(scs[0])
+    bals = [steady_speed(sc) for sc in scs]
+    bal = bals[0]
     drv = scs[0].driver
     ph = phs[0]
     same = all(sc.driver == scs[0].driver for sc in scs)
     entry = drv["path"]["segments"][0].get("straight", 0.0)
+    sources = [_source(bg) for bg in bags]
+    road = scs[0].road
+    road_kind = "flat" if road.get("terrain", "plane") == "plane" and not any(road.get("slope", [0, 0])) \
+        else road.get("terrain", "plane")
     lines = [
         "# The paper's turn: double wishbone and MacPherson cars compared", "",
         "Falcinelli and Inaudi (MODEL.md §6) drive two cars, one with double wishbones and one with "
         "MacPherson struts, through the same constant-radius turn with the same proportional driver "
-        "and find that they respond almost identically. This is that experiment, run through the ROS "
-        "graph (simulator, paper driver and recorder as separate processes, lockstep).", "",
+        "and find that they respond almost identically. This is that experiment.", "",
         "## Manoeuvre", "",
         f"- Path: {entry:g} m straight, a **{R:g} m-radius** {'left' if ph['left'] else 'right'} arc of "
         f"{ph['arc_angle']:.0f} deg, then straight again (enter, hold and leave the turn).",
-        f"- Gear **{scs[0].initial.gear}** fixed, throttle **{drv['throttle']:g}** held, clutch idle.",
+        f"- Gear **{scs[0].initial.gear or drv.get('gear')}** fixed, throttle **{drv['throttle']:g}** held, clutch idle.",
         f"- Driver: the paper's proportional controller, steering-wheel angle = gain x lateral error of "
         f"the nose point; gain {drv.get('gain')} rad/m, nose point {drv.get('preview')} m ahead of the CG"
         f"{', the same for both cars' if same else ' (NOT the same for both cars)'}.",
-        f"- Road: flat, friction {scs[0].road.get('friction', 1.2)}. Runs of {min(s['odom'][-1, 0] for s in series):.1f} s "
-        f"of simulation time, recorded to {', '.join(os.path.basename(b) for b in bags)}.", "",
-        "## Initial condition: the power balance", "",
-        f"The car starts on the straight at the speed where the power the engine delivers to the driven "
-        f"wheels meets the power driving requires, eta T_e(w) w = (1/2 rho CdA v^2 + Crr N) v (1 + kappa), "
-        f"with the engine speed w = i v (1 + kappa) / r and the driven tyres' slip kappa from the tyre "
-        f"model (vehicle_sim.core.equilibrium.straight_line_speed). In gear {bal['gear']} at throttle "
-        f"{bal['throttle']:g}: **v = {bal['speed']:.3f} m/s** ({3.6 * bal['speed']:.1f} km/h), engine "
-        f"{bal['engine_speed']:.1f} rad/s ({bal['engine_speed'] * 30 / math.pi:.0f} rpm), slip "
-        f"{100 * bal['slip']:.2f} %, {bal['power'] / 1e3:.1f} kW at the wheels."
-        + (" The balance lies in the rev limiter's band (the last 20 rad/s below the limit, where the "
-           f"fuel is cut progressively): without slip the limit is reached at {bal['limit_speed']:.2f} m/s, "
-           "so in this gear the engine could pull faster but for the limiter." if bal["rev_limited"] else ""),
-        ""]
-    if bal.get("given") is not None:
-        lines += [f"(The scenarios give the initial speed as a number, {bal['given']:.3f} m/s.)", ""]
+        f"- Road: {road_kind}, friction {road.get('friction', 1.2)}. Runs of "
+        f"{min(sr['odom'][-1, 0] for sr in series):.1f} s of simulation time, recorded to "
+        + ("; ".join(f"{os.path.basename(bg)} ({src})" for bg, src in zip(bags, sources)) if len(set(sources)) > 1
+           else f"{', '.join(os.path.basename(bg) for bg in bags)} ({sources[0]})") + ".", "",
+        "## Initial condition: the power balance", ""]
+    if bal is None:
+        lines += [f"The scenarios give the initial speed as a number, {scs[0].initial.speed:.3f} m/s; "
+                  "there is no power balance to compare it with (no forward gear and throttle known, or "
+                  "no balance in that gear).", ""]
+    else:
+        text = ("The car starts on the straight at the speed where" if bal["given"] is None else
+                f"The scenarios give the initial speed as a number, {bal['given']:.3f} m/s. For comparison, "
+                "the speed where")
+        lines += [
+            f"{text} the power the engine delivers to the driven wheels meets the power driving requires, "
+            f"eta T_e(w) w = (1/2 rho CdA v^2 + Crr N) v (1 + kappa), with the engine speed "
+            f"w = i v (1 + kappa) / r and the driven tyres' slip kappa from the tyre model "
+            f"(vehicle_sim.core.equilibrium.straight_line_speed). In gear {bal['gear']} at throttle "
+            f"{bal['throttle']:g}: **v = {bal['speed']:.3f} m/s** ({3.6 * bal['speed']:.1f} km/h) for "
+            f"{labels[0]}, {bals[1]['speed']:.3f} m/s for {labels[1]}; engine {bal['engine_speed']:.1f} rad/s "
+            f"({bal['engine_speed'] * 30 / math.pi:.0f} rpm), slip {100 * bal['slip']:.2f} %, "
+            f"{bal['power'] / 1e3:.1f} kW at the wheels."
+            + (f" The balance lies in the rev limiter's band (the last {REV_BAND:g} rad/s below the limit, "
+               f"where the fuel is cut progressively): without slip the limit is reached at "
+               f"{bal['limit_speed']:.2f} m/s, so in this gear the engine could pull faster but for the "
+               "limiter." if bal["rev_limited"] else ""), ""]
     lines += ["## Vehicles", "",
-              "| car | front | rear | mass (kg) | wheelbase (m) | steering ratio | front camber gain (deg / 25 mm bump) | tyres | gears, final drive |",
-              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+              "| car | front | rear | mass (kg) | wheelbase (m) | peak power (kW) | drive, differential | "
+              "steering ratio | front camber gain (deg / 25 mm bump) | gears, final drive |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for v in vrows:
         lines.append(f"| {v['name']} | {v['front']} | {v['rear']} | {v['mass']:.0f} | {v['wheelbase']:.3f} | "
-                     f"{v['ratio']:.2f}:1 | {v['camber']:+.3f} | 205/60R15, {v['tire']} | "
+                     f"{v['power'] / 1e3:.0f} | {v['layout'].replace('_', ' ')}, {v['diff']} | "
+                     f"{v['ratio']:.2f}:1 | {v['camber']:+.3f} | "
                      f"{', '.join(f'{g:g}' for g in v['gears'])}; {v['final']:g} |")
-    lines += ["", "Both: about 112 kW (150 hp), rear-wheel drive, open differential, the same mass, CG, rear "
-              "axle, tyres (Magic Formula, Pacejka's Table A3.1 set), wheel rates, damping ratios, roll "
-              "stiffness split and steering ratio; only the front linkage differs "
+    lines += ["", "The cars share mass, CG, rear axle, tyres, wheel rates, damping ratios, roll stiffness "
+              "split and steering ratio; only the front linkage differs "
               "(vehicle_sim/vehicle_sim/vehicles/*.yaml).", "",
-              _tire_line(vrows[0], scs[0].road.get("friction", 1.2)), "",
+              _tire_line(vrows[0], road.get("friction", 1.2)), "",
               "## Results", "",
               f"Steady part: from 40 % of the arc until the nose point is 10 m from its end "
               f"(t = {ph['t_steady'][0]:.1f} to {ph['t_steady'][1]:.1f} s). Arc entry at t = {ph['t_in']:.1f} s, "
-              f"exit at t = {ph['t_out']:.1f} s. Kinematic (Ackermann) steering-wheel angle i_s L / R = "
-              f"{ackermann:.2f} deg.", "",
+              + (f"exit at t = {ph['t_out']:.1f} s. " if math.isfinite(ph["t_out"]) else
+                 "the recording ends before the arc's end. ")
+              + f"Kinematic (Ackermann) steering-wheel angle i_s L / R = {ackermann:.2f} deg. Steering, "
+              "understeer and lateral acceleration are counted positive towards the turn's centre.", "",
               "| car | speed (m/s) | a_y = v r (m/s^2) | v^2/R (m/s^2) | a_y vs v^2/R | steering (deg) | of which understeer (deg) "
               "| settles in (s) | steering p-p, 2nd half of steady part (deg) | outer front utilisation steady / max | max sliding wheels (time) | exit speed (m/s) |",
               "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for lab, r in zip(labels, rows):
+        exit_speed = f"{r['exit_speed']:.3f}" if r["exit_speed"] is not None else "(not reached)"
         lines.append(f"| {lab} | {r['speed']:.2f} | {r['ay']:.3f} | {r['v2r']:.3f} | {100 * (r['ay'] / r['v2r'] - 1):+.2f} % | "
                      f"{r['steer']:.2f} | {r['understeer']:.2f} | {r['settle']:.1f} | {r['p2p']:.4f} | "
                      f"{r['util_steady']:.3f} / {r['util_max']:.3f} | {r['sliding_max']} ({r['sliding_time']:.2f} s) | "
-                     f"{r['exit_speed']:.3f} |")
+                     f"{exit_speed} |")
     lines += ["", "Comparison of the two cars:", "",
               f"- steady lateral accelerations differ by **{100 * cmp['ay_diff']:.2f} %**;",
               f"- steady steering differs by **{cmp['steer_diff']:+.2f} deg ({100 * cmp['steer_diff_rel']:+.1f} %)**, "
               f"{cmp['rms_steady']:.2f} deg RMS over the steady part;",
-              f"- the steering histories differ by {cmp['rms']:.2f} deg RMS over the whole run, {cmp['max']:.2f} deg at most;",
-              f"- after the exit both are back at the straight-line speed: {rows[0]['exit_speed']:.3f} and "
-              f"{rows[1]['exit_speed']:.3f} m/s against {bal['speed']:.3f} m/s from the power balance.", "",
-              "Figures: " + ", ".join(os.path.basename(p) for p in paths) + "."]
+              f"- the steering histories differ by {cmp['rms']:.2f} deg RMS over the whole run, {cmp['max']:.2f} deg at most;"]
+    if all(r["exit_speed"] is not None for r in rows) and all(x is not None for x in bals):
+        lines.append(f"- at the end, after the exit, the speeds are {rows[0]['exit_speed']:.3f} and "
+                     f"{rows[1]['exit_speed']:.3f} m/s against {bals[0]['speed']:.3f} and {bals[1]['speed']:.3f} m/s "
+                     "from the power balance.")
+    else:
+        lines.append("- the exit is not compared: the recordings end less than 2 s after the arc's end.")
+    lines += ["", "Figures: " + ", ".join(os.path.basename(p) for p in paths) + "."]
     rep = os.path.join(out, "report.md")
     with open(rep, "w") as f:
         f.write("\n".join(lines) + "\n")

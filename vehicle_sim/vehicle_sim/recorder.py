@@ -695,7 +695,7 @@ def make_examples(out_dir="bags", names=None, log=print):
     for name, (vehicle, drv, ini, dur) in EXAMPLES.items():
         if names and name not in names:
             continue
-        sc_text, sc_path = None, None
+        sc_text, sc_path, road = None, None, None
         shipped = os.path.join(S.SCENARIO_DIR, EXAMPLE_SCENARIOS[name] + ".yaml")
         if os.path.isfile(shipped):
             try:
@@ -705,13 +705,14 @@ def make_examples(out_dir="bags", names=None, log=print):
                     ini = {"x": sc.initial.x, "y": sc.initial.y, "yaw": sc.initial.yaw,
                            "speed": sc.initial.speed, "gear": sc.initial.gear}
                     dur = min(sc.duration or dur, dur)
+                    road = sc.road or None
                     sc_text, sc_path = _read_text(shipped), shipped
             except S.ScenarioError as e:
                 log(f"{shipped}: {e}; using the built-in definition")
         out = os.path.join(out_dir, f"{name}.mcap")
         t0 = time.monotonic()
-        make_recording(out, vehicle, drv, ini, dur, name=name, scenario_text=sc_text, scenario_path=sc_path,
-                       log=log)
+        make_recording(out, vehicle, drv, ini, dur, road=road, name=name, scenario_text=sc_text,
+                       scenario_path=sc_path, log=log)
         log(f"  ({time.monotonic() - t0:.1f} s wall)")
         made.append(out)
     return made

@@ -345,9 +345,9 @@ def _solve_power_balance(sc, balance, ck):
         ck.fail("initial.gear", sc.initial.gear, "the power balance needs a forward gear")
     try:
         model = VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain())
-        r = straight_line_speed(model, sc.initial.gear, balance["throttle"])
+        r = straight_line_speed(model, sc.initial.gear, balance["throttle"], x=sc.initial.x, y=sc.initial.y)
     except C.ConfigError as e:
-        raise ScenarioError(str(e)) from None
+        raise ScenarioError(f"{sc.path}: vehicle: {e}") from None
     except (ValueError, ModelError) as e:
         ck.fail("initial.speed.power_balance", balance, str(e))
     sc.initial.speed = float(r["speed"])

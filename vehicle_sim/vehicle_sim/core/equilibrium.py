@@ -51,31 +51,41 @@ def static_equilibrium(model: VehicleModel, x=0.0, y=0.0, yaw=0.0, steering=0.0,
     return state(sol.x)
 
 
-def straight_line_speed(model: VehicleModel, gear, throttle):
+def straight_line_speed(model: VehicleModel, gear, throttle, x=0.0, y=0.0):
     """Steady straight-line speed on flat ground in ``gear`` at constant
-    ``throttle``, clutch locked: the speed where the power the engine delivers
-    to the driven wheels meets the power driving requires,
+    ``throttle``, clutch locked, for a car starting at (x, y) (where the road's
+    friction is read): the speed where the power the engine delivers to the
+    driven wheels meets the power driving requires,
 
         eta T_e(w, throttle) w = (D(v) + Crr N(v)) v (1 + kappa),
 
     with the drag D = 1/2 rho CdA v^2, the normal load N = m g - aero lift,
-    rolling resistance Crr on every wheel, and kappa the longitudinal slip at
-    which each driven tyre (Magic Formula or the vehicle's tyre law, at its
-    load and camber) carries its share of D + Crr N_undriven; the engine
-    speed is w = i v (1 + kappa) / r. Loads: the static ones (settled car,
-    :func:`static_equilibrium`) less the axle's lift, plus the pitch transfer
-    of the drag acting at the aero reference height. Drive torque is shared
-    by the driven wheels as the vehicle's powertrain shares it.
+    rolling resistance Crr on every wheel (a spin torque Crr Fz r, so the
+    undriven wheels' tyres push back by Crr Fz), and kappa the longitudinal
+    slip at which each driven tyre (the vehicle's tyre law at its load and
+    static camber, no slip angle) carries its part of D + Crr N_undriven; the
+    engine speed is w = i v (1 + kappa) / r. In the powertrain's paper mode
+    (torque straight to the contact, no slip) kappa = 0.
+
+    Approximations: the loads are the static ones (settled car,
+    :func:`static_equilibrium`) less each axle's lift, plus the pitch
+    transfer of the drag acting at the aero reference height and of the aero
+    pitch moment; the loaded radius changes with the load by the tyre's
+    vertical stiffness; the drive force is split by the wheels' torque shares
+    (exact for equal loaded radii, as on a rear- or front-drive car on the
+    flat); camber stays at its static value.
 
     The engine's full-load curve and its rev limiter (torque cut over the
     last ``powertrain.REV_BAND`` rad/s) are both part of T_e, so if the car
     could pull past the limit in this gear the balance lies in the limiter's
-    band. Returns a dict: ``speed`` (m/s), ``engine_speed`` (rad/s),
-    ``slip`` (kappa of the driven wheels), ``power`` (W at the wheels),
+    band. The highest balance below the rev limit is returned. Returns a dict:
+    ``speed`` (m/s), ``engine_speed`` (rad/s), ``slip`` (kappa of the driven
+    wheels, torque-share weighted), ``power`` (W at the wheels),
     ``drive_force`` (N), ``limit_speed`` (m/s, the speed at the rev limit
     without slip) and ``rev_limited`` (True when the balance is in the
     limiter's band). Raises ValueError (naming the value) if there is no
-    balance: neutral, a throttle out of [0, 1], or too little power.
+    balance: not a forward gear, a throttle out of [0, 1], or too little
+    power to hold any speed in this gear.
     """
     veh = model.vehicle
     p = model.packed
@@ -85,7 +95,7 @@ def straight_line_speed(model: VehicleModel, gear, throttle):
     i_tot, eta = pw.gear_ratio(p.pt, gear)
     if i_tot <= 0.0:
         raise ValueError(f"straight_line_speed: gear {gear!r} is not a forward gear of {veh.name}")
-    x0 = static_equilibrium(model)
+    x0 = static_equilibrium(model, x=x, y=y)
     aux = model.aux(x0)
     fz0 = np.array([aux[j * S.A_STRIDE + S.A_FZ] for j in range(4)])
     r0 = np.array([aux[j * S.A_STRIDE + S.A_LOADED_RADIUS] for j in range(4)])
@@ -93,6 +103,8 @@ def straight_line_speed(model: VehicleModel, gear, throttle):
     kt = np.array([c.tire[C.T_STIFFNESS] for c in veh.corners])
     share = np.asarray(p.pt[pw.P_SHARE:pw.P_SHARE + 4], float)
     driven = share > 0.0
+    weight = share / share.sum()
+    paper_mode = p.pt[pw.P_PAPER_MODE] != 0.0
     front = np.array([True, True, False, False])         # corners FL, FR, RL, RR
     ae = p.aero
     h = float(x0[2] - model.terrain[terrain.T_H0]) + ae[C.AE_Z_REF]      # drag height above ground
@@ -103,40 +115,52 @@ def straight_line_speed(model: VehicleModel, gear, throttle):
     def loads(v):
         q = 0.5 * ae[C.AE_RHO] * v * v
         drag = q * ae[C.AE_CDA]
+        transfer = (drag * h - q * ae[C.AE_CMA] * wb) / wb        # to the rear axle (N)
         fz = fz0.copy()
-        fz[front] -= 0.5 * (q * ae[C.AE_CLA_FRONT] + drag * h / wb)
-        fz[~front] -= 0.5 * (q * ae[C.AE_CLA_REAR] - drag * h / wb)
+        fz[front] -= 0.5 * (q * ae[C.AE_CLA_FRONT] + transfer)
+        fz[~front] -= 0.5 * (q * ae[C.AE_CLA_REAR] - transfer)
         return drag, fz
 
     def operating_point(v):
         drag, fz = loads(v)
-        # undriven wheels roll free: their tyres push back by Crr Fz
         fx_total = drag + float(np.sum(crr[~driven] * fz[~driven]))
         kappa = np.zeros(4)
-        for j in np.flatnonzero(driven):
-            target = fx_total * share[j] / share[driven].sum()
+        if not paper_mode:
+            for j in np.flatnonzero(driven):
+                target = fx_total * weight[j]
 
-            def fx(k, j=j, target=target):
-                return tm.tire_forces(p.th[j], p.mf[j], fz[j], k, 0.0, gam[j], mu, False,
-                                      0.0, 0.0, 0.0)[0] - target
-            if fx(0.5) < 0.0:
-                raise ValueError(f"straight_line_speed: the driven tyres cannot carry {target:.0f} N "
-                                 f"each at {v:.2f} m/s")
-            kappa[j] = brentq(fx, -0.01, 0.5, xtol=1e-12)
+                def fx(k, j=j, target=target):
+                    return tm.tire_forces(p.th[j], p.mf[j], fz[j], k, 0.0, gam[j], mu, False,
+                                          0.0, 0.0, 0.0)[0] - target
+                grid = np.linspace(0.0, 0.5, 51)
+                ok = next((k for k in grid if fx(k) >= 0.0), None)
+                if ok is None:
+                    raise ValueError(f"straight_line_speed: the driven tyres cannot carry {target:.0f} N "
+                                     f"each at {v:.2f} m/s on friction {mu:g}")
+                kappa[j] = brentq(fx, -0.01, ok, xtol=1e-12) if ok > 0.0 else 0.0
         r = r0 - (fz - fz0) / kt
         spin = v * (1.0 + kappa) / r
         w = i_tot * float(share @ spin) / share.sum()
         te, _ = pw.engine_torque(p.pt, w, throttle, False)
-        required = (fx_total + float(np.sum(crr[driven] * fz[driven]))) * v * \
-            float(np.mean(1.0 + kappa[driven]))
-        return eta * te * w - required, w, float(np.mean(kappa[driven])), required, fx_total
+        slip = float(weight @ kappa)
+        required = (fx_total + float(np.sum(crr[driven] * fz[driven]))) * v * (1.0 + slip)
+        return eta * te * w - required, w, slip, required, fx_total
 
-    r_driven = float(np.mean(r0[driven]))
+    r_driven = float(weight @ r0)
     v_limit = p.pt[pw.P_REV_LIMIT] * r_driven / i_tot
-    if operating_point(0.5 * v_limit)[0] <= 0.0:
-        raise ValueError(f"straight_line_speed: at throttle {throttle} the engine cannot hold "
-                         f"{0.5 * v_limit:.1f} m/s in gear {gear}")
-    v = brentq(lambda s: operating_point(s)[0], 0.5 * v_limit, v_limit, xtol=1e-9)
+    # the highest balance: walk down from the rev limit (no power there) to the first
+    # speed with a power surplus
+    n = 200
+    hi = v_limit
+    for k in range(1, n):
+        lo = v_limit * (1.0 - k / n)
+        if operating_point(lo)[0] > 0.0:
+            break
+        hi = lo
+    else:
+        raise ValueError(f"straight_line_speed: at throttle {throttle} the engine cannot hold any speed "
+                         f"in gear {gear} (up to {v_limit:.1f} m/s)")
+    v = brentq(lambda s_: operating_point(s_)[0], lo, hi, xtol=1e-9)
     _, w, kappa, power, force = operating_point(v)
     return {"speed": v, "engine_speed": w, "slip": kappa, "power": power, "drive_force": force,
             "limit_speed": v_limit, "rev_limited": bool(w > p.pt[pw.P_REV_LIMIT] - pw.REV_BAND)}

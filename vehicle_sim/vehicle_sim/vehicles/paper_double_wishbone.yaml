@@ -66,7 +66,7 @@ front:
       upper_front: [0.05080, 0.39992, 0.08674]    # source y 0.40132, z 0.11684
       upper_rear: [-0.14986, 0.45580, 0.03340]    # source y 0.4572, z 0.0635
       upper_outer: [-0.01397, 0.65024, 0.08636]
-      tie_rod_inner: [0.22350, 0.20408, -0.05849]   # placed for flat toe: within 0.01 deg over +-50 mm
+      tie_rod_inner: [0.22350, 0.20408, -0.05849]   # placed for flat toe: within 0.012 deg over +-50 mm
       tie_rod_outer: [0.1524, 0.65786, -0.04572]
       wheel_center: [0.0, 0.7493, 0.0]
       arb_link: [0.06, 0.55, -0.125]
