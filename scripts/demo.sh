@@ -19,7 +19,7 @@ for car in double_wishbone macpherson; do
     bag="$OUT/paper_turn_${car}.mcap"
     echo "demo: the paper's turn, car ${car}: simulator + paper driver + recorder (lockstep) -> $bag"
     rm -f "$bag"
-    python -m vehicle_sim.cli launch "$scenario" --isolated --quiet --output "$bag"
+    python -m vehicle_sim.cli launch "$scenario" --isolated --quiet --progress 2 --output "$bag"
     python -m vehicle_sim.cli bag info "$bag" | head -n 4
     echo "demo: Rerun replay -> $OUT/paper_turn_${car}.rrd"
     python -m vehicle_sim.cli replay "$bag" -o "$OUT/paper_turn_${car}.rrd"

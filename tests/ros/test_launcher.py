@@ -37,6 +37,21 @@ def test_launch_ends_by_itself_at_the_scenario_duration(ros_domain_id):
 
 
 @pytest.mark.timeout(120)
+def test_launch_reports_the_simulation_time_as_it_runs(ros_domain_id):
+    with RosTestEnv(ros_domain_id) as env:
+        launch = env.launch(STEP_STEER, "--mode", "realtime", "--duration", "1.5", "--progress", "0.3",
+                            "--no-record")
+        code = launch.wait(90)
+        out = launch.output()
+        assert code == 0, out
+        lines = re.findall(r"simulation time ([\d.]+) of 1\.5 s, ([\d.]+) x real time", out)
+        assert len(lines) >= 2, out
+        times = [float(t) for t, _ in lines]
+        assert times == sorted(times) and 0.0 < times[-1] <= 1.5
+        assert all(0.7 < float(r) < 1.3 for _, r in lines[1:]), lines      # realtime mode
+
+
+@pytest.mark.timeout(120)
 def test_killed_driver_does_not_crash_the_simulator(ros_domain_id):
     with RosTestEnv(ros_domain_id) as env:
         diag = env.subscribe(f"{NS}/diagnostics", "diagnostic_msgs/msg/DiagnosticArray")

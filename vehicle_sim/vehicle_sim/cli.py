@@ -169,10 +169,14 @@ class Launcher:
         for n in self.nodes:
             n.finish()
 
-    def supervise(self, main_node, ros=None):
+    def supervise(self, main_node, ros=None, duration=None):
         """Wait until ``main_node`` (the simulator) exits or another node dies or a signal
-        arrives; stop everything; return the exit status."""
+        arrives; stop everything; return the exit status. With ``ros`` watching /clock,
+        print the simulation time every ``--progress`` s of wall time."""
         failed = None
+        every = getattr(self.args, "progress", 0.0) or 0.0
+        next_report = time.monotonic() + every
+        last = None                     # (simulation time, wall time) at the last report
         while True:
             if self._signal is not None:
                 break
@@ -188,7 +192,19 @@ class Launcher:
             if failed:
                 self.say(f"node '{failed[0].name}' died: {_describe_exit(failed[1])}; stopping the other nodes")
                 break
-            time.sleep(0.05)
+            if ros is None:
+                time.sleep(0.05)
+                continue
+            ros.spin(0.05)
+            now = time.monotonic()
+            if every > 0.0 and now >= next_report and ros.sim_time is not None:
+                if last is not None and ros.sim_time > last[0]:
+                    of = f" of {duration:.1f}" if duration else ""
+                    self.say(f"simulation time {ros.sim_time:.1f}{of} s, "
+                             f"{(ros.sim_time - last[0]) / max(now - last[1], 1e-9):.1f} x real time")
+                if last is None or ros.sim_time > last[0]:
+                    last = (ros.sim_time, now)
+                next_report = now + every
         if ros is not None:
             ros.close()
         if self._signal is not None:
@@ -235,6 +251,25 @@ class _Graph:
 
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+        self.sim_time = None            # s, the last /clock seen (watch_clock)
+
+    def watch_clock(self):
+        """Follow the simulation time on /clock (best effort, keep last: never slows the
+        simulator down)."""
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        def on_clock(m):
+            self.sim_time = m.clock.sec + 1e-9 * m.clock.nanosec
+
+        self.node.create_subscription(Clock, "/clock", on_clock,
+                                      QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+
+    def spin(self, seconds):
+        try:
+            self.executor.spin_once(timeout_sec=seconds)
+        except Exception:  # noqa: BLE001 - a context going away must not end the supervision
+            time.sleep(seconds)
 
     def wait(self, predicate, timeout, alive):
         end = time.monotonic() + timeout
@@ -397,7 +432,9 @@ def cmd_launch(args):
                 return 1
             if res is not None:
                 L.say("all nodes connected: simulation running")
-        return L.supervise(sim, ros)
+                if args.progress:
+                    ros.watch_clock()
+        return L.supervise(sim, ros, args.duration if args.duration is not None else sc.duration)
     finally:
         L.close()
 
@@ -503,6 +540,8 @@ def build_parser():
                    help="s to wait for the nodes to connect (default 60)")
     p.add_argument("--recorder-timeout", type=float, default=15.0,
                    help="s to wait for the recorder's subscriptions before starting anyway (default 15)")
+    p.add_argument("--progress", type=float, default=10.0, metavar="S",
+                   help="print the simulation time every S s of wall time (0: never; default 10)")
     p.add_argument("--wait-for", action="append", metavar="TOPIC[@NODE]",
                    help="do not start the simulation before TOPIC has a subscription (from a node whose "
                         "name contains NODE); repeatable. E.g. --wait-for odom@my_controller")
