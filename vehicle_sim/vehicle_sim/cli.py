@@ -197,12 +197,17 @@ class Launcher:
                 continue
             ros.spin(0.05)
             now = time.monotonic()
-            if every > 0.0 and now >= next_report and ros.sim_time is not None:
-                if last is not None and ros.sim_time > last[0]:
+            if last is None and ros.sim_time is not None:
+                last = (ros.sim_time, now)
+                next_report = now + every
+            elif every > 0.0 and now >= next_report and ros.sim_time is not None:
+                if ros.sim_time > last[0]:
                     of = f" of {duration:.1f}" if duration else ""
-                    self.say(f"simulation time {ros.sim_time:.1f}{of} s, "
-                             f"{(ros.sim_time - last[0]) / max(now - last[1], 1e-9):.1f} x real time")
-                if last is None or ros.sim_time > last[0]:
+                    if duration and ros.sim_time >= duration - 1e-6:
+                        rate = "the duration is reached"       # it stopped within the interval
+                    else:
+                        rate = f"{(ros.sim_time - last[0]) / max(now - last[1], 1e-9):.1f} x real time"
+                    self.say(f"simulation time {ros.sim_time:.1f}{of} s, {rate}")
                     last = (ros.sim_time, now)
                 next_report = now + every
         if ros is not None:
