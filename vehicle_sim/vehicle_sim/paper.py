@@ -78,17 +78,14 @@ def steady_speed(scenario):
     sc = scenario if not isinstance(scenario, str) else load_scenario(scenario)
     if sc.initial.speed_from is not None:
         return dict(sc.initial.speed_from, given=None)
-    from .core import config as C
-    from .core.equilibrium import straight_line_speed
-    from .core.model import VehicleModel
+    from .scenario import power_balance
     drv = sc.driver or {}
     gear = sc.initial.gear if sc.initial.gear > 0 else drv.get("gear")
     throttle = drv.get("throttle")
     if not isinstance(gear, int) or gear < 1 or not isinstance(throttle, (int, float)):
         return None
     try:
-        r = straight_line_speed(VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain()), gear,
-                                float(throttle), x=sc.initial.x, y=sc.initial.y)
+        r = power_balance(sc, gear, float(throttle))
     except ValueError:
         return None
     return dict(r, throttle=float(throttle), gear=gear, given=sc.initial.speed)

@@ -335,17 +335,27 @@ def from_dict(raw, path="<dict>") -> Scenario:
     return sc
 
 
+def power_balance(sc, gear, throttle):
+    """The power balance of steady straight-line driving for this scenario's vehicle
+    and road at its start point, in ``gear`` at ``throttle``
+    (vehicle_sim.core.equilibrium.straight_line_speed; its errors propagate)."""
+    from .core import config as C
+    from .core.equilibrium import straight_line_speed
+    from .core.model import VehicleModel
+
+    model = VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain())
+    return straight_line_speed(model, gear, throttle, x=sc.initial.x, y=sc.initial.y)
+
+
 def _solve_power_balance(sc, balance, ck):
     """initial.speed from the power balance of steady straight-line driving."""
     from .core import config as C
-    from .core.equilibrium import straight_line_speed
-    from .core.model import ModelError, VehicleModel
+    from .core.model import ModelError
 
     if sc.initial.gear < 1:
         ck.fail("initial.gear", sc.initial.gear, "the power balance needs a forward gear")
     try:
-        model = VehicleModel(C.load_vehicle(sc.vehicle), terrain=sc.terrain())
-        r = straight_line_speed(model, sc.initial.gear, balance["throttle"], x=sc.initial.x, y=sc.initial.y)
+        r = power_balance(sc, sc.initial.gear, balance["throttle"])
     except C.ConfigError as e:
         raise ScenarioError(f"{sc.path}: vehicle: {e}") from None
     except (ValueError, ModelError) as e:

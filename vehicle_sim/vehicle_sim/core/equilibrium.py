@@ -111,6 +111,7 @@ def straight_line_speed(model: VehicleModel, gear, throttle, x=0.0, y=0.0):
     wb = float(ae[C.AE_X_FRONT] - ae[C.AE_X_REAR])
     crr = p.th[:, tm.TH_RR]
     mu = terrain.friction(model.terrain, float(x0[0]), float(x0[1]))
+    kappa_grid = np.linspace(0.0, 0.5, 51)       # where to look for the slip that carries the drive
 
     def loads(v):
         q = 0.5 * ae[C.AE_RHO] * v * v
@@ -132,15 +133,14 @@ def straight_line_speed(model: VehicleModel, gear, throttle, x=0.0, y=0.0):
                 def fx(k, j=j, target=target):
                     return tm.tire_forces(p.th[j], p.mf[j], fz[j], k, 0.0, gam[j], mu, False,
                                           0.0, 0.0, 0.0)[0] - target
-                grid = np.linspace(0.0, 0.5, 51)
-                ok = next((k for k in grid if fx(k) >= 0.0), None)
+                ok = next((k for k in kappa_grid if fx(k) >= 0.0), None)
                 if ok is None:
                     raise ValueError(f"straight_line_speed: the driven tyres cannot carry {target:.0f} N "
                                      f"each at {v:.2f} m/s on friction {mu:g}")
                 kappa[j] = brentq(fx, -0.01, ok, xtol=1e-12) if ok > 0.0 else 0.0
         r = r0 - (fz - fz0) / kt
         spin = v * (1.0 + kappa) / r
-        w = i_tot * float(share @ spin) / share.sum()
+        w = i_tot * float(weight @ spin)
         te, _ = pw.engine_torque(p.pt, w, throttle, False)
         slip = float(weight @ kappa)
         required = (fx_total + float(np.sum(crr[driven] * fz[driven]))) * v * (1.0 + slip)
