@@ -48,8 +48,6 @@ import math
 import os
 from dataclasses import dataclass, field
 
-import yaml
-
 MODES = ("realtime", "fast", "lockstep")
 INTEGRATORS = ("rk4", "euler", "semi_implicit_euler")
 VEHICLE_DIR = os.path.join(os.path.dirname(os.path.realpath(__file__)), "vehicles")
@@ -163,15 +161,10 @@ def resolve_scenario_path(value):
 
 def load(path) -> Scenario:
     """Load and validate a scenario file."""
+    from .core.files import read_yaml
+
     path = resolve_scenario_path(os.fspath(path))
-    try:
-        with open(path) as f:
-            raw = yaml.safe_load(f)
-    except OSError as e:
-        raise ScenarioError(f"{path}: cannot read scenario file: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{path}: not valid YAML: {e}") from None
-    return from_dict(raw, path)
+    return from_dict(read_yaml(path, "scenario file", ScenarioError), path)
 
 
 class _Check:

@@ -20,9 +20,9 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-import yaml
 
 from . import kinematics as kin
+from .files import read_yaml
 
 CORNER_NAMES = ("FL", "FR", "RL", "RR")
 
@@ -208,14 +208,7 @@ _PART_INDEX = {n: i for i, n in enumerate(kin.PART_NAMES)}
 def load_vehicle(path) -> Vehicle:
     """Load and validate a vehicle YAML file."""
     path = os.fspath(path)
-    try:
-        with open(path) as f:
-            raw = yaml.safe_load(f)
-    except OSError as e:
-        raise ConfigError(f"{path}: cannot read vehicle file: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML: {e}") from None
-    return vehicle_from_dict(raw, path)
+    return vehicle_from_dict(read_yaml(path, "vehicle file", ConfigError), path)
 
 
 def vehicle_from_dict(raw, path="<dict>") -> Vehicle:
