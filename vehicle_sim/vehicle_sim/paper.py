@@ -173,7 +173,14 @@ def _phase_marks(ax, ph, label=True):
     ax.axvspan(*ph["t_steady"], color="0.85", alpha=0.5, lw=0, label="steady part" if label else None)
 
 
-def _plots(series, labels, phs, out, ackermann):
+def steering_difference(series):
+    """Time (s) of the first car's commands and its steering-wheel angle minus the
+    second car's (deg), interpolated on that time base."""
+    t = series[0]["cmd"][:, 0]
+    return t, np.degrees(series[0]["cmd"][:, 1] - np.interp(t, series[1]["cmd"][:, 0], series[1]["cmd"][:, 1]))
+
+
+def _plots(series, labels, phs, out, ackermann, steer_diff):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -193,9 +200,7 @@ def _plots(series, labels, phs, out, ackermann):
     ax.set_ylabel("steering-wheel angle (deg, + left)")
     ax.set_title(f"Fig. 2: steering-wheel deflection, R = {R:g} m")
     ax.legend(fontsize=8, loc="center right")
-    t = series[0]["cmd"][:, 0]
-    diff = np.degrees(series[0]["cmd"][:, 1] - np.interp(t, series[1]["cmd"][:, 0], series[1]["cmd"][:, 1]))
-    ad.plot(t, diff, color="k", lw=1)
+    ad.plot(*steer_diff, color="k", lw=1)
     ad.set_ylabel("difference (deg)", fontsize=9)
     ad.set_title(f"{labels[0]} minus {labels[1]}", fontsize=9)
     ad.set_xlabel("time (s)")
@@ -305,12 +310,9 @@ def analyse(bags, scenarios, out):
     vrows = _vehicle_rows(scs)
     R = phs[0]["radius"]
     ackermann = math.degrees(vrows[0]["ratio"] * vrows[0]["wheelbase"] / R)
-    paths = _plots(series, labels, phs, out, ackermann)
+    t, d = steering_difference(series)          # the two steering histories, on car A's time base
+    paths = _plots(series, labels, phs, out, ackermann, (t, d))
     rows = [car_figures(s, ph, ackermann) for s, ph in zip(series, phs)]
-
-    # the two steering histories on the first car's time base
-    t = series[0]["cmd"][:, 0]
-    d = np.degrees(series[0]["cmd"][:, 1] - np.interp(t, series[1]["cmd"][:, 0], series[1]["cmd"][:, 1]))
     steady = _between(t, *phs[0]["t_steady"])
     cmp = {"ay_diff": abs(rows[0]["ay"] - rows[1]["ay"]) / max(abs(rows[0]["ay"]), 1e-9),
            "steer_diff": rows[0]["steer"] - rows[1]["steer"],
