@@ -5,6 +5,7 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
+find_package(nav_msgs REQUIRED)
 
 # Only the generators the project uses: C type supports and Python (rclpy). The C++
 # generators and type supports are dropped from the registered rosidl extensions: they
@@ -23,7 +24,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SuspensionState.msg"
   "msg/PowertrainState.msg"
   "msg/SteeringState.msg"
-  DEPENDENCIES std_msgs geometry_msgs
+  "msg/DrivingTask.msg"
+  DEPENDENCIES std_msgs geometry_msgs nav_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

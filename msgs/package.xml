@@ -3,7 +3,7 @@
 <package format="3">
   <name>vehicle_sim_msgs</name>
   <version>0.1.0</version>
-  <description>Custom ROS 2 interfaces of the vehicle dynamics simulator: driver command, tire, suspension, powertrain and steering state.</description>
+  <description>Custom ROS 2 interfaces of the vehicle dynamics simulator: driver command, tire, suspension, powertrain and steering state, and the proving ground's driving task.</description>
   <maintainer email="vehicle-sim-maintainers@example.com">vehicle_sim maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
 
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 
