@@ -25,7 +25,7 @@ ALLOWED = {
     "sim": {"core", "config", "drivers"},
     "proving": {"core", "config", "drivers", "sim"},
     "bag": {"core", "config", "drivers"},
-    "ros": {"core", "config", "drivers", "sim", "bag", "testing"},
+    "ros": {"core", "config", "drivers", "sim", "bag", "testing", "proving"},
     "testing": {"core", "config", "drivers", "sim", "bag", "ros"},
     "tools": {"core", "config", "drivers", "sim", "bag", "ros", "testing", "proving", "sweep"},
     # parameter sweeps: ROS-free; runs in the ROS graph go through ros.sweep_graph (no rclpy)

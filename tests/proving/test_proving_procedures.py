@@ -161,6 +161,50 @@ def test_vsim_test_names_a_bad_parameter_and_a_bad_procedure(tmp_path, capsys):
     assert "nonesuch" in capsys.readouterr().err
 
 
+def test_vsim_test_refuses_a_controller_where_the_input_is_prescribed(capsys):
+    """Before any ROS process starts: a controller cannot drive an open-loop procedure,
+    and the K&C rig drives no car at all."""
+    assert cli.main(["test", "iso7401", "paper_macpherson", "--controller", "my_node"]) == 2
+    err = capsys.readouterr().err
+    assert "iso7401" in err and "prescribed" in err and "iso3888_2" in err
+    assert cli.main(["test", "kc", "paper_macpherson", "--ros"]) == 2
+    assert "K&C rig" in capsys.readouterr().err
+
+
+def test_path_following_procedures_give_a_task_to_a_users_controller(monkeypatch):
+    """The drivers of iso4138 and iso3888_2 carry the Task a controller is given; the lane
+    change's says "pedals released" from the entry of lane 1 on, where its own driver
+    releases them."""
+    from vehicle_sim.proving import lanechange
+    from vehicle_sim.proving.backend import TASK_PROCEDURES, InProcess, resolve_vehicle
+    from vehicle_sim.proving.steady import CircleDriver
+
+    assert set(TASK_PROCEDURES) == {"iso4138", "iso3888_2"}
+    v = resolve_vehicle("paper_macpherson")
+    drv = CircleDriver(v, 100.0, 15.0)
+    assert drv.task.path is drv.path and drv.task.speed == 15.0 and drv.task.gear == drv.gear
+
+    rows = []
+    real = lanechange.drive
+
+    def spy(backend, controller, duration, record=None, stop=None):
+        def both(smp):
+            rows.append((smp["x"], controller.task.released(smp), backend.command))
+            record(smp)
+        return real(backend, controller, duration, record=both, stop=stop)
+
+    monkeypatch.setattr(lanechange, "drive", spy)
+    task_speed = 60 / 3.6
+    lanechange.lane_change_run(InProcess(v), lanechange.iso3888_2_layout(1.8), 1.8, task_speed)
+    assert any(x < 0 for x, _, _ in rows) and any(x > 0 for x, _, _ in rows)
+    for x, released, cmd in rows[1:]:
+        assert released == (x >= 0.0)
+    # the command of the period after a released sample has no pedals
+    for (x0, rel, _), (_, _, cmd) in zip(rows, rows[1:]):
+        if rel:
+            assert cmd.throttle == 0.0 and cmd.brake == 0.0
+
+
 def test_every_registered_procedure_is_its_function_even_after_its_module_is_imported():
     """A module named like its procedure would shadow the lazily loaded function."""
     import importlib

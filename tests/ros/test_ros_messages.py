@@ -76,6 +76,14 @@ EXPECTED_FIELDS = {
         "rack_force": "double",
         "assist_force": "double",
     },
+    "DrivingTask": {
+        "header": "std_msgs/Header",
+        "run": "uint32",
+        "path": "nav_msgs/Path",
+        "target_speed": "double",
+        "pedals_released": "boolean",
+        "gear": "int8",
+    },
 }
 
 

@@ -13,21 +13,23 @@ plus the :class:`vehicle_sim.drivers.Observation` a driver reads. The in-process
 backend (:class:`InProcess`) wraps :class:`vehicle_sim.sim.simulator.Simulator`:
 deterministic, as fast as the core allows.
 
-Hook for a ROS-lockstep backend (a user's own controller in the ROS graph): implement
-the same members on top of the closed-loop session (``vehicle_sim/sim/session.py``,
-being written): ``reset`` places the car (initial pose and speed), ``step`` publishes the
-command stamped for the period and returns the sample built from the odometry, tyre and
-powertrain messages of that period (:func:`sample_from_outputs` takes the same dict
-``Simulator.outputs()`` returns), ``snapshot``/``restore`` may re-run the approach
-instead (only the braking-in-a-turn branches use them). Pass a factory
-``backend=lambda vehicle: MyBackend(vehicle)`` to any procedure. The procedures' own
-drivers are plain callables ``controller(sample) -> Command``; letting a user's
-controller replace them is the next step (``steady.steady_point`` already takes a
-``driver=``).
+The ROS backend (:class:`vehicle_sim.ros.proving_backend.RosLockstep`, ``vsim test
+... --ros``) runs the same members through the ROS graph: the simulator node in lockstep
+in its own process, commands published stamped for each period, samples built from the
+state messages (:func:`outputs_from_messages`); its results equal the in-process ones.
+Pass a factory ``backend=lambda vehicle: MyBackend(vehicle)`` to any procedure.
+
+A user's own controller (``--controller CMD``) drives the procedures whose driver
+follows a path at a speed (iso4138, iso3888_2): their controllers carry a :class:`Task`
+(``controller.task``), and a backend with ``external_controller`` True is given the task
+instead of the command (``step_task``): it publishes the task, and the user's controller
+answers it with the command (vehicle_sim_msgs/msg/DrivingTask). Procedures whose input
+is prescribed (a steer or pedal program) have no task: :func:`drive` refuses them.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -191,14 +193,45 @@ def drive(backend, controller, duration, record=None, stop=None):
     """
     smp = backend.sample()
     n = int(round(duration / backend.period))
+    task = None
+    if getattr(backend, "external_controller", False):
+        task = getattr(controller, "task", None)
+        if task is None:
+            raise OpenLoopError("this procedure's input is prescribed (a steer or pedal program, no path to "
+                                "follow): a user's controller cannot drive it; run it with --ros (its own "
+                                f"driver through the ROS graph). Procedures a controller drives: "
+                                f"{', '.join(TASK_PROCEDURES)}")
+        backend.plan(task, duration)
     for _ in range(n):
-        cmd = controller(smp)
-        smp = backend.step(cmd)
+        smp = backend.step_task(task, smp) if task is not None else backend.step(controller(smp))
         if record is not None:
             record(smp)
         if stop is not None and stop(smp):
             break
     return smp
+
+
+@dataclass
+class Task:
+    """What a path-following driver of a procedure is asked to do: follow ``path`` (a
+    :class:`vehicle_sim.drivers.Path`, odom frame) at ``speed`` (m/s) in ``gear`` (0: the
+    driver's choice); pedals released while ``pedals_released(sample)`` (None: never)."""
+
+    path: object
+    speed: float
+    gear: int = 0
+    pedals_released: object = None
+
+    def released(self, sample):
+        return bool(self.pedals_released is not None and self.pedals_released(sample))
+
+
+#: the procedures a user's controller can drive (their drivers carry a Task)
+TASK_PROCEDURES = ("iso4138", "iso3888_2")
+
+
+class OpenLoopError(ValueError):
+    """A user's controller was asked to drive a procedure whose input is prescribed."""
 
 
 def driver_controller(driver):

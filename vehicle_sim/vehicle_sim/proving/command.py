@@ -2,6 +2,14 @@
 
     vsim test --list
     vsim test PROCEDURE VEHICLE [--out DIR] [--json] [--no-plots] [-p key=value ...]
+              [--ros | --controller CMD] [--timeout S]
+
+``--ros``: the car is the simulator node in lockstep, the procedure's own driver publishing
+its commands through the ROS graph (same results as in process). ``--controller CMD``: a
+user's controller node (the command line CMD, started in the same isolated ROS domain;
+``external``: already running in the domain of ROS_DOMAIN_ID) drives the procedures whose
+driver follows a path at a speed (iso4138, iso3888_2), given each period's task on
+/proving/task (vehicle_sim.ros.proving_backend, docs/proving_ground.md).
 
 Parameters are the procedure's keyword arguments; values are read as YAML scalars or
 lists (``-p radius=80``, ``-p ay_levels=[1,2,3]``, ``-p method=constant_speed``).
@@ -71,10 +79,25 @@ def main(args):
         return 2
     bar = Bar()
     try:
-        result = fn(args.vehicle, progress=None if args.quiet else bar, **params)
+        backend, note = _backend(args)
+    except (ValueError, FileNotFoundError, RuntimeError) as e:
+        print(f"vsim test: {e}", file=sys.stderr)
+        return 2
+    try:
+        kw = {} if backend is None else {"backend": lambda vehicle: backend}
+        vehicle = args.vehicle if backend is None else backend.vehicle
+        result = fn(vehicle, progress=None if args.quiet else bar, **params, **kw)
     except (ValueError, FileNotFoundError) as e:
         print(f"\nvsim test: {e}", file=sys.stderr)
         return 2
+    except RuntimeError as e:              # the ROS graph did not answer (ProvingGraphError)
+        print(f"\nvsim test: {e}", file=sys.stderr)
+        return 1
+    finally:
+        if backend is not None:
+            backend.close()
+    if note:
+        result.notes.append(note)
     if not args.quiet:
         bar(1.0, "done")
         bar.done()
@@ -87,6 +110,30 @@ def main(args):
     return 0
 
 
+def _backend(args):
+    """(backend or None for in process, a note for the report) from --ros / --controller;
+    the ROS backend comes from ``args.make_backend`` (set by ``vsim``'s parser: this
+    package stays ROS-free)."""
+    from .backend import TASK_PROCEDURES
+    if not (args.ros or args.controller):
+        return None, ""
+    if args.procedure == "kc":
+        raise ValueError("kc: the K&C rig drives no car (a kinematic solve): --ros and --controller do not apply")
+    if args.controller and args.procedure not in TASK_PROCEDURES:
+        raise ValueError(f"{args.procedure}: its input is prescribed (a steer or pedal program): a controller "
+                         f"cannot drive it; --controller works with {', '.join(TASK_PROCEDURES)} (use --ros "
+                         "for this one)")
+    make = getattr(args, "make_backend", None)
+    if make is None:
+        raise ValueError("--ros / --controller: no ROS backend here (run through the vsim command)")
+    bk = make(args.vehicle, controller=args.controller, timeout=args.timeout)
+    if args.controller:
+        return bk, (f"Driven through the ROS graph (simulator node in lockstep, ROS domain {bk.env.domain_id}) by a "
+                    f"user's controller: `{args.controller}`; it was given each period's task on /proving/task.")
+    return bk, (f"Run through the ROS graph: simulator node in lockstep (ROS domain {bk.env.domain_id}), the "
+                "procedure's own driver publishing its commands.")
+
+
 def add_arguments(p):
     p.add_argument("procedure", nargs="?", help="procedure name (see --list)")
     p.add_argument("vehicle", nargs="?", help="shipped vehicle name or vehicle file")
@@ -96,3 +143,11 @@ def add_arguments(p):
     p.add_argument("--no-plots", action="store_true", help="do not draw the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress indication")
     p.add_argument("-p", "--param", action="append", metavar="KEY=VALUE", help="procedure parameter (repeatable)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--ros", action="store_true",
+                   help="run the car as the simulator node in lockstep, the procedure's driver publishing through ROS")
+    g.add_argument("--controller", metavar="CMD",
+                   help="a user's controller node drives (iso4138, iso3888_2): the command line that starts it, "
+                        "or 'external' for one already running in ROS_DOMAIN_ID")
+    p.add_argument("--timeout", type=float, default=60.0,
+                   help="with --ros/--controller: wall s without an answer from the graph before failing (default 60)")

@@ -30,7 +30,7 @@ import numpy as np
 from ..core import kinematics as kin
 from ..drivers import Command, Path, SpeedController
 from . import suspension as K
-from .backend import Progress, Recorder, default_backend, drive, resolve_vehicle
+from .backend import Progress, Recorder, Task, default_backend, drive, resolve_vehicle
 from .result import Figure, Panel, Result, Series
 from .steady import gear_for_speed
 
@@ -150,9 +150,14 @@ def lane_change_run(backend, layout, width, speed, *, gain=2.0, margin=0.45, app
     rec = Recorder()
     end = layout["sections"][-1] + 10.0
 
+    def coasting(s):                    # throttle released at the entry of lane 1
+        return s["x"] >= 0.0
+
     def controller(s):
-        thr, brk = ctl(speed, s.obs.speed, s.obs.t) if s["x"] < 0.0 else (0.0, 0.0)
+        thr, brk = (0.0, 0.0) if coasting(s) else ctl(speed, s.obs.speed, s.obs.t)
         return Command(thr, brk, 0.0, gear, steer(s.obs))
+
+    controller.task = Task(path, speed, gear, coasting)     # for a user's controller in its place
 
     def both(s):
         rec(s)
@@ -208,7 +213,8 @@ def iso3888_2(vehicle, *, width=None, front_overhang=0.8, rear_overhang=0.8, con
     res.tables["Runs"] = (["entry speed (km/h)", "cones hit", "completed", "pass", "max |a_y| (m/s^2)"],
                           [[f"{r['entry_speed_kmh']:.0f}", r["cones_hit"], "yes" if r["completed"] else "no",
                             "yes" if r["pass"] else "no", f"{r['max_abs_ay']:.2f}"] for r in runs])
-    res.set_channels(out.channels(["run", "t", "x", "y", "yaw", "speed", "swa", "yaw_rate", "ay", "sideslip"],
+    res.set_channels(out.channels(["run", "t", "x", "y", "yaw", "speed", "swa", "throttle", "brake", "yaw_rate", "ay",
+                                   "sideslip"],
                                   {"run": "index into runs"}))
     _figures(res, out, runs, lay)
     return res

@@ -36,7 +36,7 @@ from ..core import powertrain as pw
 from ..drivers import Command, NoseSteering, Path, SpeedController
 from . import suspension as K
 from .analysis import G, fit_line
-from .backend import CORNERS, Progress, Recorder, default_backend, drive, resolve_vehicle
+from .backend import CORNERS, Progress, Recorder, Task, default_backend, drive, resolve_vehicle
 from .result import Figure, Panel, Result, Series
 
 DEG = 180.0 / math.pi
@@ -79,6 +79,8 @@ class CircleDriver:
         self.steering = preview_steering(vehicle, self.path, speed)
         self.speed_ctl = SpeedController(kp=0.5, ki=0.3, feedforward_throttle=0.15)
         self.speed, self.gear = float(speed), int(gear or gear_for_speed(vehicle, speed))
+        #: what a user's controller is asked to do in its place
+        self.task = Task(self.path, self.speed, self.gear)
 
     def __call__(self, smp):
         thr, brk = self.speed_ctl(self.speed, smp.obs.speed, smp.obs.t)

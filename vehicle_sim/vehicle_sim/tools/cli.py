@@ -6,6 +6,7 @@
     vsim check FILE...                                                   # validate scenario/vehicle/tyre/grid files
     vsim list                                                            # shipped scenarios and vehicles
     vsim test --list | vsim test PROCEDURE VEHICLE [--out DIR] [--json] [-p key=value ...]   # proving ground
+                                          [--ros | --controller CMD]   # ... through the ROS graph
     vsim record | bag | play | replay | resim ...                        # recording tools (docs/recording.md)
     vsim sweep SWEEP.yaml [--workers N] | plot DIR                       # parameter sweeps (docs/sweeps.md)
     vsim view [--namespace NS] [--connect URL]                           # live Rerun view (docs/connect.md)
@@ -35,6 +36,13 @@ def cmd_list(args):
             print(f"  {f[:-5]}")
     print(f"recorder: {'installed' if recorder_available() else 'not installed'}")
     return 0
+
+
+def _proving_ros_backend(vehicle, **kw):
+    """``vsim test --ros / --controller``: the proving ground's ROS lockstep backend."""
+    from ..ros.proving_backend import RosLockstep
+
+    return RosLockstep(vehicle, **kw)
 
 
 def build_parser():
@@ -111,7 +119,7 @@ def build_parser():
     p = sub.add_parser("test", help="proving-ground procedure on a vehicle (vsim test --list)")
     from ..proving import command as proving_command
     proving_command.add_arguments(p)
-    p.set_defaults(func=proving_command.main)
+    p.set_defaults(func=proving_command.main, make_backend=_proving_ros_backend)
     for name, (mod, _) in PASSTHROUGH.items():      # listed in --help; handled in main()
         sub.add_parser(name, help=f"see {mod} (vsim {name} --help)", add_help=False)
     return ap
