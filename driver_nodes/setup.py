@@ -20,6 +20,7 @@ setup(
         "console_scripts": [
             "smoke_publisher = driver_nodes.smoke_publisher:main",
             "driver_node = driver_nodes.driver_node:main",
+            "task_follower = driver_nodes.task_follower:main",
         ],
     },
 )
