@@ -125,8 +125,8 @@ class TaskFollower:
         if t not in self.odom or t not in self.tasks:
             return
         task, od = self.tasks.pop(t), self.odom.pop(t)
-        if task.run != self.run:                # a new run: new path, controller state cleared
-            self.run, self.integral, self.answered = task.run, 0.0, {}
+        if task.run != self.run or task.path.poses:     # a new run (the path comes with its first
+            self.run, self.integral, self.answered = task.run, 0.0, {}   # task): state cleared
             self.odom = {}                      # re-sent states of the last run, if any
         if task.path.poses:
             self.path = Polyline(task.path)
