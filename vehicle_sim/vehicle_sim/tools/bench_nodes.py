@@ -12,10 +12,15 @@ SingleThreadedExecutor, so that the observer is not the bottleneck):
   publishing for ``--realtime-seconds`` s; this process subscribes to every state topic
   (as a recorder would). The simulator reports its realised real-time factor and its
   late ticks (steps executed more than one physics period after their deadline). Right
-  before each, a bare 1 kHz ``time.sleep`` loop with absolute deadlines runs in this
-  process for ``--baseline-seconds``: its fraction of wake-ups more than 1 ms late is the
-  machine's own scheduling noise; ``late_ratio_*`` = the simulator's late-tick fraction
-  over it (a bare loop without a late wake-up counts as one, so the ratio stays finite).
+  around each, a bare 1 kHz ``time.sleep`` loop with absolute deadlines runs in this
+  process for ``--baseline-seconds`` in all (default: as long as the case), half right
+  before and half right after it: its fraction of wake-ups more than 1 ms late is the
+  machine's own scheduling noise over the same stretch of time; ``late_ratio_*`` = the
+  simulator's late-tick fraction over it (a bare loop without a late wake-up counts as
+  one, so the ratio stays finite). Both counts come from rare stalls of the machine (a
+  wake-up a few ms late makes a few late deadlines at once), so a baseline shorter than
+  the case weighs a handful of events against another handful: with equal lengths,
+  bracketing the case, the ratio compares like with like.
 * ``lockstep``: lockstep mode with the driver node (the paper's turn,
   scenarios/paper_turn_double_wishbone.yaml) as an external controller in a third
   process at 100 Hz, odometry also collected here; alternating with the same closed loop
@@ -72,10 +77,20 @@ def _summary(proc):
     raise RuntimeError(f"{proc.name}: no summary line; output:\n{proc.tail()}")
 
 
-def realtime_case(publish_rate, duration, subscribe="all", priority=0, baseline_seconds=10.0, thread=True):
-    """The realtime case at ``publish_rate``, after a bare-loop baseline of ``baseline_seconds``;
-    ``thread``: the simulator's ``publish_thread``."""
-    base = baseline(baseline_seconds)
+def combine(*runs):
+    """One baseline from several bare-loop runs (counts added; p50/p99 of the longest)."""
+    n, late = sum(r["wakeups"] for r in runs), sum(r["late"] for r in runs)
+    out = dict(max(runs, key=lambda r: r["wakeups"]))
+    out.update(wakeups=n, late=late, late_fraction=late / n, max_ms=max(r["max_ms"] for r in runs), runs=len(runs))
+    return out
+
+
+def realtime_case(publish_rate, duration, subscribe="all", priority=0, baseline_seconds=None, thread=True):
+    """The realtime case at ``publish_rate``, bracketed by a bare-loop baseline of
+    ``baseline_seconds`` in all (default: as long as the case), half before and half
+    after it; ``thread``: the simulator's ``publish_thread``."""
+    bs = float(duration if baseline_seconds is None else baseline_seconds)
+    before = baseline(bs / 2)
     with testing.RosTestEnv(executor="events") as env:
         keys = STATE_KEYS if subscribe == "all" else ("odom",)
         cols = {k: env.subscribe(topic_name(k, NS), TOPICS[k].type, raw=True) for k in keys}
@@ -90,19 +105,20 @@ def realtime_case(publish_rate, duration, subscribe="all", priority=0, baseline_
         wall = time.monotonic() - t_start
         s = _summary(sim)
         odom = cols["odom"]
-        # steady part: drop the first and last second
-        w = [t for t in odom.received if odom.received[0] + 1.0 <= t <= odom.received[-1] - 1.0] if len(odom) else []
-        res = {"publish_rate": publish_rate, "duration": duration,
-               "real_time_factor": s["real_time_factor"], "late_tick_fraction": s["late_tick_fraction"],
-               "late_ticks": s["late_ticks"], "ticks": s["ticks"], "max_lateness_ms": s["max_lateness_ms"],
-               "overruns": s["overruns"], "publish_ms_mean": s.get("publish_ms_mean"),
-               "send_max_ms": s.get("send_max_ms"), "publish_thread": bool(thread),
-               "physics_wall_s": s.get("physics_wall_s"), "odom_received": len(odom),
-               "odom_rate_hz": testing.measured_rate(w), "wall_incl_shutdown": wall,
-               "messages_received": sum(len(c) for c in cols.values()), "baseline": base}
-        res["late_ratio"] = res["late_tick_fraction"] / max(base["late_fraction"], 1.0 / base["wakeups"])
-        res["ok"] = abs(res["real_time_factor"] - 1.0) <= 0.002 and res["late_ratio"] <= 1.5
-        return res
+    base = combine(before, baseline(bs / 2))
+    # steady part: drop the first and last second
+    w = [t for t in odom.received if odom.received[0] + 1.0 <= t <= odom.received[-1] - 1.0] if len(odom) else []
+    res = {"publish_rate": publish_rate, "duration": duration,
+           "real_time_factor": s["real_time_factor"], "late_tick_fraction": s["late_tick_fraction"],
+           "late_ticks": s["late_ticks"], "ticks": s["ticks"], "max_lateness_ms": s["max_lateness_ms"],
+           "overruns": s["overruns"], "publish_ms_mean": s.get("publish_ms_mean"),
+           "send_max_ms": s.get("send_max_ms"), "publish_thread": bool(thread),
+           "physics_wall_s": s.get("physics_wall_s"), "odom_received": len(odom),
+           "odom_rate_hz": testing.measured_rate(w), "wall_incl_shutdown": wall,
+           "messages_received": sum(len(c) for c in cols.values()), "baseline": base}
+    res["late_ratio"] = res["late_tick_fraction"] / max(base["late_fraction"], 1.0 / base["wakeups"])
+    res["ok"] = abs(res["real_time_factor"] - 1.0) <= 0.002 and res["late_ratio"] <= 1.5
+    return res
 
 
 def physics_only(duration, scenario=SCENARIO):
@@ -228,8 +244,9 @@ def add_arguments(ap):
     g = ap.add_argument_group("ROS benchmark (tools/bench_nodes.py)")
     g.add_argument("--realtime-seconds", type=float, default=30.0,
                    help="s per realtime case (default 30; the issue's figure is over 60: --realtime-seconds 60)")
-    g.add_argument("--baseline-seconds", type=float, default=10.0,
-                   help="s of the bare sleep loop before each realtime case (default 10)")
+    g.add_argument("--baseline-seconds", type=float, default=None,
+                   help="s of the bare sleep loop around each realtime case, half before and half after "
+                        "(default: the case's duration)")
     g.add_argument("--lockstep-seconds", type=float, default=20.0, help="s simulated per lockstep run (default 20)")
     g.add_argument("--lockstep-repeat", type=int, default=3, help="lockstep / physics-only runs (default 3)")
     g.add_argument("--no-lockstep-collector", action="store_true",
