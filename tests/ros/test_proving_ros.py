@@ -123,3 +123,20 @@ def test_a_controller_that_exits_is_reported_with_its_output():
     with pytest.raises(ProvingGraphError, match=r"(?s)controller process exited \(code 3\).*giving up"):
         with RosLockstep(VEHICLE, controller=dead, timeout=120.0):
             pass
+
+
+def test_vsim_test_with_a_controller_writes_the_report_and_says_who_drove(tmp_path, capsys):
+    import json
+
+    from vehicle_sim.tools import cli
+
+    cmd = " ".join(CONTROLLER)
+    rc = cli.main(["test", "iso3888_2", VEHICLE, "--controller", cmd, "-p", "speed_min_kmh=60",
+                   "-p", "speed_max_kmh=60", "-p", "stop_after_fails=1", "--out", str(tmp_path), "--json", "--quiet"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    out = cap.out
+    res = json.loads(out)
+    assert any("user's controller" in n and "task_follower" in n for n in res["notes"])
+    assert res["metrics"]["runs"]["value"][0]["completed"] is True
+    assert (tmp_path / f"iso3888_2_{VEHICLE}.md").read_text().count("task_follower") >= 1

@@ -417,10 +417,19 @@ def make_executor(context, kind="events"):
     if kind == "events":
         try:
             from rclpy.experimental import EventsExecutor
-
-            return EventsExecutor(context=context)
         except ImportError:
             raise RuntimeError("executor 'events': rclpy.experimental.EventsExecutor is not available") from None
+        # its constructor calls faulthandler.enable(), which needs a real file behind
+        # sys.stderr: under pytest's capsys or in a notebook there is none
+        try:
+            sys.stderr.fileno()
+        except (AttributeError, OSError, ValueError):
+            err, sys.stderr = sys.stderr, sys.__stderr__
+            try:
+                return EventsExecutor(context=context)
+            finally:
+                sys.stderr = err
+        return EventsExecutor(context=context)
     from rclpy.executors import SingleThreadedExecutor
 
     return SingleThreadedExecutor(context=context)
