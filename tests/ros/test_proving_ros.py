@@ -63,6 +63,28 @@ def assert_same_result(a, b):
 def test_steady_state_through_the_graph_equals_in_process(ros_backend):
     kw = dict(method="constant_radius", ay_levels=(2.0, 4.0), fit_range=(2.0, 4.0), settle=2.0, average=0.5)
     assert_same_result(iso4138(VEHICLE, **kw), iso4138(VEHICLE, backend=lambda v: ros_backend, **kw))
+    # every state message was read by the simulator's own layouts, none by rclpy
+    assert {k: r.deserialized for k, r in ros_backend._readers.items()} == dict.fromkeys(ros_backend._readers, 0)
+
+
+def test_a_message_of_another_layout_is_read_by_rclpy():
+    """A simulator with a frame prefix sends longer frame ids: the reader falls back to
+    rclpy's deserializer and reads the same fields."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+
+    from vehicle_sim.ros.proving_backend import FieldReader
+    from vehicle_sim.sim.outputs import frames
+
+    m = Odometry()
+    m.header.frame_id, m.child_frame_id = "car7/odom", "car7/base_link"
+    m.pose.pose.position.x, m.pose.pose.orientation.w, m.twist.twist.angular.z = 12.5, 1.0, -0.25
+    rd = FieldReader("odom", frames())
+    f = rd(serialize_message(m))
+    assert rd.deserialized == 1
+    assert f["pose.pose.position.x"] == 12.5 and f["twist.twist.angular.z"] == -0.25
+    m.header.frame_id, m.child_frame_id = "odom", "base_link"
+    assert rd(serialize_message(m)) == f and rd.deserialized == 1      # the simulator's layout: unpacked
 
 
 def test_braking_through_the_graph_equals_in_process_snapshots_included(ros_backend):

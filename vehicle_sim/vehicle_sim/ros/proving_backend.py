@@ -10,8 +10,9 @@ lockstep, in its own process (``vsim test PROCEDURE VEHICLE --ros`` or ``--contr
   its own (``vehicle_sim.testing.RosTestEnv``), started paused and resumed only once its
   endpoints are matched. ``reset`` sets its ``initial.*`` parameters and calls ``~/reset``.
 * **The samples.** Built from the messages of each control instant (odometry, IMU, tyre,
-  suspension, powertrain and steering states, all stamped t_k): :func:`outputs_from_messages`
-  gives the same mapping ``Simulator.outputs()`` does, and the procedure's channels follow
+  suspension, powertrain and steering states, all stamped t_k), read from their CDR bytes
+  by the simulator's own layouts (:class:`FieldReader`; rclpy's deserializer for any other
+  layout): :func:`outputs_from_fields` gives the same mapping ``Simulator.outputs()`` does, and the procedure's channels follow
   from it as in process. The simulator steps the same session as an in-process run, and
   every float crosses the graph as an IEEE double: the metrics equal the in-process ones
   (tests/ros/test_proving_ros.py). ``brake_torque`` is not published: NaN.
@@ -44,7 +45,9 @@ import time
 import numpy as np
 
 from ..drivers import Command
+from ..bag.cdr import read_stamp
 from ..proving.backend import CORNERS, resolve_vehicle, sample_from_outputs
+from ..sim.outputs import frames
 from ..sim.topics import TOPICS, topic_name
 
 NS_PER_S = 1_000_000_000
@@ -66,38 +69,94 @@ def _quat_to_R(x, y, z, w):
                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
-def outputs_from_messages(t, msgs, gravity):
-    """The ``Simulator.outputs()`` keys a proving-ground sample reads, from the state
-    messages of one instant (``msgs``: key of ``SAMPLE_KEYS`` -> message) at time ``t`` (s).
+#: the fields a sample reads, per topic (slot paths of the state messages)
+_WHEEL_TIRE = ("steer_angle", "slip_angle", "vertical_load", "lateral_force", "longitudinal_force",
+               "longitudinal_slip", "camber_angle", "wheel_spin_rate", "sliding")
+_WHEEL_SUSPENSION = ("wheel_travel", "beta")
+SAMPLE_FIELDS = {
+    "odom": tuple(f"pose.pose.position.{a}" for a in "xyz") + tuple(f"pose.pose.orientation.{a}" for a in "xyzw")
+    + tuple(f"twist.twist.linear.{a}" for a in "xyz") + tuple(f"twist.twist.angular.{a}" for a in "xyz"),
+    "imu": tuple(f"linear_acceleration.{a}" for a in "xyz"),
+    "tire_states": tuple(f"corners[{j}].{f}" for j in range(len(CORNERS)) for f in _WHEEL_TIRE),
+    "suspension_state": tuple(f"corners[{j}].{f}" for j in range(len(CORNERS)) for f in _WHEEL_SUSPENSION),
+    "powertrain_state": ("engine_speed", "gear"),
+    "steering_state": ("steering_wheel_torque",),
+}
+
+
+def outputs_from_fields(t, f, gravity):
+    """The ``Simulator.outputs()`` keys a proving-ground sample reads, from the fields of
+    the state messages of one instant (``f[key][slot path]``, ``SAMPLE_FIELDS``) at time
+    ``t`` (s).
 
     Orientation and velocities from the odometry (twist in base_link); the coordinate
     acceleration from the IMU's proper acceleration (body frame, imu_link = base_link):
     a_I = R_IB a_imu - g e_z; angles as ``core.model.euler_zxy`` (R_IB = Rz Rx Ry)."""
-    od, imu = msgs["odom"], msgs["imu"]
-    q = od.pose.pose.orientation
-    R = _quat_to_R(q.x, q.y, q.z, q.w)
-    tw = od.twist.twist
-    v_B = [tw.linear.x, tw.linear.y, tw.linear.z]
-    w_B = [tw.angular.x, tw.angular.y, tw.angular.z]
+    od, imu = f["odom"], f["imu"]
+    q = [od[f"pose.pose.orientation.{a}"] for a in "xyzw"]
+    R = _quat_to_R(*q)
+    v_B = [od[f"twist.twist.linear.{a}"] for a in "xyz"]
+    w_B = [od[f"twist.twist.angular.{a}"] for a in "xyz"]
     v_I = R @ np.array(v_B)
-    la = imu.linear_acceleration
-    acc_I = R @ np.array([la.x, la.y, la.z]) - np.array([0.0, 0.0, gravity])
-    p = od.pose.pose.position
-    pw, st = msgs["powertrain_state"], msgs["steering_state"]
+    acc_I = R @ np.array([imu[f"linear_acceleration.{a}"] for a in "xyz"]) - np.array([0.0, 0.0, gravity])
+    tyre, susp = f["tire_states"], f["suspension_state"]
     wheels = []
     for j in range(len(CORNERS)):
-        tc, sc = msgs["tire_states"].corners[j], msgs["suspension_state"].corners[j]
-        wheels.append({"steer_angle": tc.steer_angle, "slip_angle": tc.slip_angle, "vertical_load": tc.vertical_load,
-                       "lateral_force": tc.lateral_force, "longitudinal_force": tc.longitudinal_force,
-                       "longitudinal_slip": tc.longitudinal_slip, "camber_angle": tc.camber_angle,
-                       "wheel_spin_rate": tc.wheel_spin_rate, "wheel_travel": sc.wheel_travel, "beta": sc.beta,
-                       "sliding": float(tc.sliding), "brake_torque": math.nan})
-    return {"t": t, "position": [p.x, p.y, p.z], "orientation_xyzw": [q.x, q.y, q.z, q.w],
+        w = {k: tyre[f"corners[{j}].{k}"] for k in _WHEEL_TIRE}
+        w.update({k: susp[f"corners[{j}].{k}"] for k in _WHEEL_SUSPENSION})
+        w["sliding"] = float(w["sliding"])
+        w["brake_torque"] = math.nan
+        wheels.append(w)
+    return {"t": t, "position": [od[f"pose.pose.position.{a}"] for a in "xyz"], "orientation_xyzw": q,
             "yaw": math.atan2(-R[0, 1], R[1, 1]), "roll": math.asin(max(-1.0, min(1.0, R[2, 1]))),
             "pitch": math.atan2(-R[2, 0], R[2, 2]), "velocity_body": v_B, "angular_velocity_body": w_B,
             "acceleration_inertial": acc_I.tolist(), "speed": math.hypot(v_I[0], v_I[1]),
-            "wheels": wheels, "engine_speed": pw.engine_speed, "gear": int(pw.gear),
-            "steering_wheel_torque": st.steering_wheel_torque}
+            "wheels": wheels, "engine_speed": f["powertrain_state"]["engine_speed"],
+            "gear": int(f["powertrain_state"]["gear"]),
+            "steering_wheel_torque": f["steering_state"]["steering_wheel_torque"]}
+
+
+def _get_path(msg, path):
+    for part in path.split("."):
+        name, _, idx = part.partition("[")
+        msg = getattr(msg, name)
+        if idx:
+            msg = msg[int(idx[:-1])]
+    return msg
+
+
+def outputs_from_messages(t, msgs, gravity):
+    """:func:`outputs_from_fields` from message objects (key of ``SAMPLE_KEYS`` -> message)."""
+    return outputs_from_fields(t, {k: {p: _get_path(m, p) for p in SAMPLE_FIELDS[k]} for k, m in msgs.items()},
+                               gravity)
+
+
+class FieldReader:
+    """The fields ``SAMPLE_FIELDS[key]`` of a state message's CDR bytes: unpacked by the
+    simulator's own fixed layout of that topic (``ros.sim_layouts``, the layout its packers
+    write) when the bytes have its size, else deserialized by rclpy (a simulator with
+    another frame prefix, or one that fell back to message objects)."""
+
+    def __init__(self, key, frame_ids):
+        from ..bag.cdr import Template
+        from .sim_layouts import message_class, state_layouts
+
+        sample, _ = state_layouts(frame_ids)[key]
+        self.tpl = Template(sample)
+        self.paths = SAMPLE_FIELDS[key]
+        self.slots = [self.tpl._slot[p] for p in self.paths]
+        self.cls = message_class(TOPICS[key].type)
+        self.deserialized = 0           # messages read by rclpy instead (another layout)
+
+    def __call__(self, data):
+        if len(data) == self.tpl.size:
+            v = self.tpl.struct.unpack(data)
+            return dict(zip(self.paths, (v[i] for i in self.slots)))
+        from rclpy.serialization import deserialize_message
+
+        self.deserialized += 1
+        m = deserialize_message(data, self.cls)
+        return {p: _get_path(m, p) for p in self.paths}
 
 
 def path_message(path, length, frame="odom", step=PATH_STEP):
@@ -181,10 +240,11 @@ class RosLockstep:
         self.cmd_topic = topic_name("command", self.ns)
         self._DriverCommand, self._DrivingTask = DriverCommand, DrivingTask
         qos = env.qos(depth=1000)
+        frame_ids = frames()
+        self._readers = {key: FieldReader(key, frame_ids) for key in SAMPLE_KEYS}
         for key in SAMPLE_KEYS:
-            t = TOPICS[key]
-            node.create_subscription(message_class(t.type), topic_name(key, self.ns),
-                                     lambda m, key=key: self._on_state(key, m), qos)
+            node.create_subscription(message_class(TOPICS[key].type), topic_name(key, self.ns),
+                                     lambda d, key=key: self._on_state(key, d), qos, raw=True)
         peers = {topic_name(k, self.ns): 1 for k in SAMPLE_KEYS}
         if self.external_controller:
             node.create_subscription(DriverCommand, self.cmd_topic, self._on_command, qos)
@@ -219,14 +279,13 @@ class RosLockstep:
         return cli.service_is_ready()
 
     # ------------------------------------------------------------------ callbacks
-    def _on_state(self, key, m):
-        st = m.header.stamp
-        t = st.sec * NS_PER_S + st.nanosec
+    def _on_state(self, key, data):
+        t = read_stamp(data)
         if key not in self._fresh:
             if t != 0:               # before the reset's state at t = 0: the previous run's
                 return
             self._fresh.add(key)
-        self._buf[key].setdefault(t, m)
+        self._buf[key].setdefault(t, data)
 
     def _on_command(self, m):
         st = m.header.stamp
@@ -261,18 +320,19 @@ class RosLockstep:
 
         if not self._have(t_ns):
             self._wait(lambda: self._have(t_ns), self.timeout, what())
-        msgs = {}
+        fields = {}
         for k in SAMPLE_KEYS:
             b = self._buf[k]
-            msgs[k] = b[t_ns]
-            for old in [s for s in b if s <= t_ns]:
-                del b[old]
+            fields[k] = self._readers[k](b.pop(t_ns))
+            if b:
+                for old in [s for s in b if s < t_ns]:
+                    del b[old]
         if self.external_controller and t_ns:
             c = self._commands.pop(t_ns - self.period_ns)
             self.command = Command(c.throttle, c.brake, c.clutch, int(c.gear), c.steering_wheel_angle)
             for old in [s for s in self._commands if s < t_ns]:
                 del self._commands[old]
-        self._last = sample_from_outputs(outputs_from_messages(self._time(t_ns), msgs, self.vehicle.gravity),
+        self._last = sample_from_outputs(outputs_from_fields(self._time(t_ns), fields, self.vehicle.gravity),
                                          self.command)
         return self._last
 
