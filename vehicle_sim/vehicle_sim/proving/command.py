@@ -62,8 +62,10 @@ class Bar:
 def main(args):
     from . import PROCEDURES
     if args.list or not args.procedure:
+        from .backend import TASK_PROCEDURES
         for name, (fn, desc) in PROCEDURES.items():
-            print(f"  {name:<12} {desc}")
+            print(f"  {name:<12} {desc}{'  [--controller]' if name in TASK_PROCEDURES else ''}")
+        print("  (every procedure but kc also runs with --ros; [--controller]: a user's controller can drive it)")
         return 0 if args.list else 2
     if args.procedure not in PROCEDURES:
         print(f"vsim test: unknown procedure {args.procedure!r} (vsim test --list)", file=sys.stderr)
