@@ -30,7 +30,9 @@ def shutdown_node(executor, node):
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if node is not None:
         try:
-            executor.shutdown()
+            # bounded: the exit must not hang on an executor whose spin a signal interrupted
+            # (a driver once ignored SIGTERM for 10 s in the launcher test; not reproduced)
+            executor.shutdown(timeout_sec=2.0)
         except Exception:  # noqa: BLE001 - shutting down anyway
             pass
         node.destroy_node()
