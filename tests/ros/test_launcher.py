@@ -118,7 +118,9 @@ def test_launcher_rejects_a_bad_scenario(tmp_path):
     assert f"{bad}: field 'rates.publish' = 300.0: must divide the physics rate" in r.stderr
 
 
-DURATION = 8.0
+#: lockstep runs ~10x real time and this test's collector lags it under load: the driver
+#: was once killed at t = 7.4 s of an 8 s run (two CPU hogs), so lockstep gets room
+DURATIONS = {"realtime": 8.0, "lockstep": 40.0}
 
 
 @pytest.mark.timeout(240)
@@ -129,6 +131,7 @@ def test_on_driver_exit_safe_keeps_simulating_and_recording_on_the_safe_command(
     run ends at its duration with exit status 0 and the death reported."""
     from vehicle_sim.bag import BagReader
 
+    DURATION = DURATIONS[mode]
     sc = tmp_path / "safe.yaml"
     sc.write_text(f"name: safe\nvehicle: paper_double_wishbone\ninitial: {{speed: 16.7, gear: 3}}\n"
                   f"driver: {{type: double_lane_change, speed: 16.7, gear: 3, offset: 3.5}}\n"

@@ -93,7 +93,9 @@ def test_runs_that_raise_hang_or_kill_their_worker_are_recorded_and_the_sweep_go
 @pytest.mark.timeout(600)
 def test_a_worker_killed_mid_sweep_has_its_run_retried_on_another_worker(tmp_path):
     raw = scenario_sweep(16)
-    raw["parameters"]["scenario.duration"] = {"values": [1.0]}
+    # runs long enough that the one picked is still running when the kill lands (with 1 s
+    # runs on a loaded machine it once finished first: no retry to see)
+    raw["parameters"]["scenario.duration"] = {"values": [6.0]}
     killed = {}
 
     def kill_one(client, row):
@@ -101,9 +103,9 @@ def test_a_worker_killed_mid_sweep_has_its_run_retried_on_another_worker(tmp_pat
             return
         running = client.run(X.current_runs)
         pids = client.run(os.getpid)
-        busy = [(a, i) for a, r in running.items() for i in r]
+        busy = sorted(((s, a, i) for a, r in running.items() for i, s in r.items()))
         if busy:
-            addr, index = busy[0]
+            _, addr, index = busy[0]          # the most recently started: the most time left
             killed.update(pid=pids[addr], index=index)
             os.kill(pids[addr], signal.SIGKILL)
 
