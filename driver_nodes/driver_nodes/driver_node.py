@@ -203,7 +203,7 @@ def main(argv=None):
               f"driver_node: unexpected arguments {rest} (parameters go after --ros-args)")
         return 0 if rest[0] in ("-h", "--help") else 2
     rclpy.init(args=argv)
-    node = None
+    node, code = None, 0
     try:
         from vehicle_sim.config import driver as ctl
 
@@ -211,13 +211,14 @@ def main(argv=None):
             node = DriverNode()
         except (ctl.DriverConfigError, ValueError) as e:
             print(f"driver_node: configuration error: {e}", file=sys.stderr)
-            return 2
+            code = 2
+            return code
         node.spin()
         return 0
     except KeyboardInterrupt:
         return 0
     finally:
-        rosutil.shutdown_node(node.executor if node else None, node.node if node else None)
+        rosutil.shutdown_node(node.executor if node else None, node.node if node else None, code)
 
 
 if __name__ == "__main__":

@@ -259,13 +259,14 @@ def main(argv=None):
 
     argv = sys.argv if argv is None else argv
     rclpy.init(args=argv)
-    node = None
+    node, code = None, 0
     try:
         try:
             node = FleetNode()
         except ConfigurationError as e:
             print(f"fleet_node: configuration error: {e}", file=sys.stderr)
-            return 2
+            code = 2
+            return code
         code = node.run()
         node.flush()
         return code
@@ -278,9 +279,9 @@ def main(argv=None):
             for u in node.units:
                 with contextlib.suppress(Exception):
                     u.node.destroy_node()
-            rosutil.shutdown_node(node.executor, node.node)
+            rosutil.shutdown_node(node.executor, node.node, code)
         else:
-            rosutil.shutdown_node(None, None)
+            rosutil.shutdown_node(None, None, code)
 
 
 if __name__ == "__main__":

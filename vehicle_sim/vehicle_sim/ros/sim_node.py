@@ -463,20 +463,21 @@ def main(argv=None):
         print(f"sim_node: unexpected arguments {rest} (parameters go after --ros-args)", file=sys.stderr)
         return 2
     rclpy.init(args=argv)
-    node = None
+    node, code = None, 0
     try:
         try:
             node = SimNode(args=None)
         except ConfigurationError as e:
             print(f"sim_node: configuration error: {e}", file=sys.stderr)
-            return 2
+            code = 2
+            return code
         code = node.run()
         node.flush()
         return code
     except KeyboardInterrupt:
         return 0
     finally:
-        rosutil.shutdown_node(node.executor if node else None, node.node if node else None)
+        rosutil.shutdown_node(node.executor if node else None, node.node if node else None, code)
 
 
 if __name__ == "__main__":

@@ -22,16 +22,42 @@ def spin_once(executor, context, timeout):
         raise ExternalShutdownException() from None
 
 
-def shutdown_node(executor, node):
+#: s a node's teardown may take before its process exits anyway (see shutdown_node)
+TEARDOWN_TIMEOUT = 5.0
+
+
+def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
     """Tear a node down at exit, ignoring further Ctrl-C / SIGTERM meanwhile (a clean
-    exit matters more than a second signal), then shut rclpy down."""
+    exit matters more than a second signal), then shut rclpy down.
+
+    Bounded: the node's work is done and flushed when this is called, and what remains
+    (the executor, the node's and the middleware's threads, the interpreter's exit) once
+    hung for more than 10 s after a SIGTERM that came during start-up, on a machine with
+    two CPU hogs (twice in about 200 stops: the launcher then had to SIGKILL it). If the
+    process has not exited ``timeout`` s from now, the Python stacks of all its threads
+    go to stderr and it exits at once with ``exit_code`` (what the node's run returned)."""
+    import os
+    import sys
+    import threading
+
     import rclpy
+
+    def guard():
+        import faulthandler
+        import time
+
+        time.sleep(timeout)
+        sys.stderr.write(f"[{os.path.basename(sys.argv[0] or 'node')}] teardown still running after {timeout:g} s: "
+                         f"exiting with code {exit_code}; the threads' stacks:\n")
+        faulthandler.dump_traceback(all_threads=True)
+        sys.stderr.flush()
+        os._exit(exit_code)
+
+    threading.Thread(target=guard, name="teardown-guard", daemon=True).start()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if node is not None:
         try:
-            # bounded: the exit must not hang on an executor whose spin a signal interrupted
-            # (a driver once ignored SIGTERM for 10 s in the launcher test; not reproduced)
             executor.shutdown(timeout_sec=2.0)
         except Exception:  # noqa: BLE001 - shutting down anyway
             pass
