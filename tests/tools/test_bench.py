@@ -33,7 +33,10 @@ def test_profile_breakdown_names_every_piece_and_sums_to_the_whole(car):
     assert prof["us_per_eval"] > 0.0
     for k, v in prof["breakdown"].items():
         assert math.isfinite(v), k
-        if k != "rest":                 # rest is the remainder by difference
+        # rest and bias_terms (the call with velocity terms less the one without) are
+        # differences of two timings: on a loaded machine they can come out negative
+        # (bias_terms once did, -0.87 us, under two CPU hogs); the others are timings
+        if k not in ("rest", "bias_terms"):
             assert v > 0.0, k
     assert math.isclose(sum(prof["breakdown"].values()), prof["us_per_eval"], rel_tol=1e-9)
     assert set(prof["rest_detail"]) == set(bench_profile.REST_PIECES)
