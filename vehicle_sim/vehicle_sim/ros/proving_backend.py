@@ -46,6 +46,7 @@ import numpy as np
 
 from ..drivers import Command
 from ..bag.cdr import read_stamp
+from ..core.dynamics import quat_to_R
 from ..proving.backend import CORNERS, resolve_vehicle, sample_from_outputs
 from ..sim.outputs import frames
 from ..sim.topics import TOPICS, topic_name
@@ -61,12 +62,6 @@ PATH_STEP = 0.5
 
 class ProvingGraphError(RuntimeError):
     """The graph did not answer (a process died, or nothing arrived within the timeout)."""
-
-
-def _quat_to_R(x, y, z, w):
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
 #: the fields a sample reads, per topic (slot paths of the state messages)
@@ -94,7 +89,7 @@ def outputs_from_fields(t, f, gravity):
     a_I = R_IB a_imu - g e_z; angles as ``core.model.euler_zxy`` (R_IB = Rz Rx Ry)."""
     od, imu = f["odom"], f["imu"]
     q = [od[f"pose.pose.orientation.{a}"] for a in "xyzw"]
-    R = _quat_to_R(*q)
+    R = np.array(quat_to_R(*q)).reshape(3, 3)        # the simulator's own (outputs())
     v_B = [od[f"twist.twist.linear.{a}"] for a in "xyz"]
     w_B = [od[f"twist.twist.angular.{a}"] for a in "xyz"]
     v_I = R @ np.array(v_B)
@@ -263,19 +258,19 @@ class RosLockstep:
         if isinstance(controller, list):
             self.controller_proc = env.start("controller", controller)
         what = [(self.sim_fqn + "/reset service", lambda: node.count_publishers(topic_name("odom", self.ns)) > 0
-                 and self._service_ready("reset"))]
+                 and self._reset_ready())]
         if self.external_controller:
             what += [("the controller's subscription of " + TASK_TOPIC, lambda: self.task_pub.get_subscription_count() > 0),
                      ("the controller's publisher of " + self.cmd_topic, lambda: node.count_publishers(self.cmd_topic) > 0)]
         for label, pred in what:
             self._wait(pred, start_timeout, label)
 
-    def _service_ready(self, name):
+    def _reset_ready(self):
         from std_srvs.srv import Trigger
 
         cli = getattr(self, "_reset_client", None)
         if cli is None:
-            cli = self._reset_client = self.env.node.create_client(Trigger, f"{self.sim_fqn}/{name}")
+            cli = self._reset_client = self.env.node.create_client(Trigger, f"{self.sim_fqn}/reset")
         return cli.service_is_ready()
 
     # ------------------------------------------------------------------ callbacks
