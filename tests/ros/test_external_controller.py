@@ -18,6 +18,10 @@ def test_minimal_external_controller_in_lockstep(ros_domain_id):
         sim = env.start("vsim", [sys.executable, "-m", "vehicle_sim.cli", "sim", scenario("step_steer"),
                                  "--mode", "lockstep", "--duration", "3", "-p", "initial.speed:=12.0",
                                  "-p", "initial.y:=0.5"])
+        # lockstep waits for the controller: start it once this process's odometry
+        # subscription is matched, or a loaded machine can run the 3 s before it is (this
+        # collector once saw no message and no publisher)
+        env.wait_for_publishers(odom, timeout=60)
         env.start("controller", [sys.executable, os.path.join(REPO, "docs", "examples", "minimal_controller.py")])
         env.wait_for(lambda: sim.poll() is not None, 90, "the simulation to reach 3 s", check_processes=False)
         assert sim.returncode == 0, sim.tail()

@@ -18,10 +18,10 @@ def lockstep_run(domain_id):
         cols = {k: env.subscribe(full(NS, k), t, raw=True) for k, t in topics.items()}
         # paused; the resume takes effect once the simulator's publishers have matched these
         # collectors and the driver (its odom subscription, its command publisher)
-        # qos_depth: a writer history deeper than the run's messages per topic, so that a
-        # collector slowed by a loaded machine cannot have one overwritten before delivery
+        # (lockstep's automatic writer history, 10000 deep, holds more than the run's
+        # messages per topic: a collector slowed by a loaded machine loses none)
         sim = env.sim(SCENARIO, mode="lockstep", duration=DURATION, start_paused=True,
-                      peers={"odom": 1, "command": 1}, qos_depth=1000)
+                      peers={"odom": 1, "command": 1})
         env.driver(SCENARIO)
         env.wait_for_publishers(*cols.values(), timeout=60)
         env.wait_for(lambda: env.node.count_subscribers(f"{NS}/odom") >= 2, 60, "the driver's odom subscription")

@@ -17,11 +17,11 @@ NOISE = {"noise__imu__gyro_std": "[0.01,0.02,0.03]", "noise__imu__accel_bias_wal
 def run(domain_id, **params):
     with RosTestEnv(domain_id) as env:
         cols = {k: env.subscribe(full(NS, k), t, raw=True) for k, t in STATE_TOPICS.items()}
-        # a writer history deeper than the run's 101 messages per topic: under load this
-        # process collects slower than the lockstep simulation publishes, and a reliable
-        # KEEP_LAST writer at the default depth (50) once overwrote a tyre state before it
-        # was delivered (the two runs with one seed then differed by that message)
-        sim = env.sim(SCENARIO, mode="lockstep", duration=1.0, start_paused=True, qos_depth=500, **params)
+        # under load this process collects slower than the lockstep simulation publishes: a
+        # reliable KEEP_LAST writer 50 deep once overwrote a tyre state before it was
+        # delivered (two runs with one seed then differed by that message); lockstep's
+        # automatic history is 10000 deep, more than the run's 101 messages per topic
+        sim = env.sim(SCENARIO, mode="lockstep", duration=1.0, start_paused=True, **params)
         env.driver(SCENARIO)
         env.wait_for_publishers(*cols.values(), timeout=60)
         env.wait_for(lambda: env.node.count_subscribers(f"{NS}/odom") >= 2, 60, "the driver's odom subscription")

@@ -5,6 +5,7 @@ finish on SIGTERM, recovery after SIGKILL, metadata, and re-simulation to zero d
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -551,3 +552,100 @@ def test_two_lockstep_recordings_are_byte_identical_on_every_topic(ros_env, tmp_
         same = [x == y for x, y in zip(da, db)]
         assert all(same), f"{topic}: message {same.index(False)} differs"
     assert len(a.messages("/vehicle/odom")[1]) == 201
+
+
+def _recorder_child(launch_pid):
+    """The pid of the recorder a `vsim launch` started (its child), or None."""
+    try:
+        kids = Path(f"/proc/{launch_pid}/task/{launch_pid}/children").read_text().split()
+    except OSError:
+        return None
+    for pid in kids:
+        try:
+            if "vehicle_sim.ros.recorder" in Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace"):
+                return int(pid)
+        except OSError:
+            continue
+    return None
+
+
+def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0):
+    """`vsim launch` of a lockstep run recording odom, imu, /tf and /clock, its recorder
+    stopped (SIGSTOP: a process the scheduler starves) for ``stall_s`` wall s from the start
+    of the simulation (None: until the simulator has exited); (exit code, output, the
+    simulator's summary, BagReader)."""
+    sc = tmp_path / "stall.yaml"
+    sc.write_text("name: stall\nvehicle: paper_double_wishbone\ninitial: {speed: 16.7, gear: 3}\n"
+                  "driver: {type: double_lane_change, speed: 16.7, gear: 3, offset: 3.5}\n"
+                  f"duration: {duration}\nmode: lockstep\nrecord: {{topics: [odom, imu, /tf, /clock]}}\n")
+    out = tmp_path / "stall.mcap"
+    p = subprocess.Popen([sys.executable, "-m", "vehicle_sim.cli", "launch", str(sc), "--output", str(out)],
+                         env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines, running, ended = [], threading.Event(), threading.Event()
+
+    def read():
+        for ln in p.stdout:
+            lines.append(ln)
+            if "simulation running" in ln:
+                running.set()
+            if "vehicle_sim summary:" in ln:
+                ended.set()
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    try:
+        assert running.wait(120), "".join(lines)
+        rec = _recorder_child(p.pid)
+        assert rec is not None, "".join(lines)
+        os.kill(rec, signal.SIGSTOP)
+        if stall_s is None:
+            ended.wait(120)
+        else:
+            time.sleep(stall_s)
+        os.kill(rec, signal.SIGCONT)
+        p.wait(240)
+    finally:
+        if p.poll() is None:
+            p.kill()
+        p.wait()
+        reader.join(10)
+    log = "".join(lines)
+    line = next(ln for ln in log.splitlines() if "vehicle_sim summary:" in ln)
+    from vehicle_sim.bag import BagReader
+
+    return p.returncode, log, json.loads(line.split("vehicle_sim summary:", 1)[1]), BagReader(out)
+
+
+@pytest.mark.timeout(300)
+def test_a_recorder_starved_for_seconds_in_lockstep_loses_nothing(ros_env, tmp_path):
+    """Nothing paces lockstep but the simulator and its controller: a recorder whose process
+    does not run for 2 s (SIGSTOP; a loaded machine does the same for shorter spells) came
+    back to a writer history 50 deep that had overwritten what it had not taken. Lockstep's
+    automatic history is deep (10000): the recording holds every period of the run, on
+    each topic, and the simulator reports no unacknowledged topic."""
+    _need_launcher()
+    import numpy as np
+
+    code, log, summary, r = _launch_with_stalled_recorder(ros_env, tmp_path, 2.0)
+    assert code == 0, log
+    assert summary["unacknowledged_topics"] == [], log
+    want = np.arange(2001, dtype=np.int64) * 10_000_000             # 20 s at 100 Hz
+    for topic in ("/vehicle/odom", "/vehicle/imu", "/tf", "/clock"):
+        stamps = np.unique(r.columns(topic)["stamp"])                 # (lockstep re-sends repeat a stamp)
+        assert len(stamps) == len(want) and np.array_equal(stamps, want), \
+            f"{topic}: {len(stamps)} of {len(want)} periods recorded"
+
+
+@pytest.mark.timeout(300)
+def test_a_recorder_stopped_past_the_end_is_reported_and_the_simulator_exits(ros_env, tmp_path):
+    """A reader that has not acknowledged the last messages when the run ends (here a
+    recorder stopped until the simulator is gone) holds the simulator's exit for
+    EXIT_ACK_TIMEOUT s at most; the simulator names the topics in its summary
+    (``unacknowledged_topics``) and its log, and the launcher warns that the recording
+    may lack messages on them."""
+    _need_launcher()
+    code, log, summary, r = _launch_with_stalled_recorder(ros_env, tmp_path, None, duration=5.0)
+    assert code == 0, log
+    assert summary["sim_time"] == pytest.approx(5.0), log
+    assert "/vehicle/odom" in summary["unacknowledged_topics"], summary
+    assert "had not acknowledged the last messages within 10 s" in log, log
+    assert "the recording may lack messages on" in log, log

@@ -240,6 +240,7 @@ class FleetNode(PacingLoops):
             pass
         finally:
             self._account_wall(time.monotonic())
+            self.flush_acks()          # the readers have the final states before the node exits
             print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
         return self.exit_code
 
@@ -247,12 +248,8 @@ class FleetNode(PacingLoops):
         from .sim_diagnostics import summary
 
         return {"mode": self.mode, "sim_time": self.session.t_ns / NS_PER_S, "wall": self.run_wall(),
+                "unacknowledged_topics": sorted(self.unacknowledged_topics),
                 "vehicles": {m.name: summary(u) for m, u in zip(self.fleet.members, self.units)}}
-
-    def flush(self, timeout=1.0):
-        for u in self.units:
-            u.flush(timeout / len(self.units))
-
 
 def main(argv=None):
     import rclpy
@@ -268,7 +265,6 @@ def main(argv=None):
             code = 2
             return code
         code = node.run()
-        node.flush()
         return code
     except KeyboardInterrupt:
         return 0

@@ -14,6 +14,15 @@ when to step, never how (the instants, command rules and watchdog are the sessio
               state is re-sent every ``lockstep_resend`` wall s while waiting, and after
               ``lockstep_timeout`` (if > 0; a dynamic parameter) the period advances with
               the held command (the watchdog's safe command once ``command_timeout`` passed).
+
+At the end of a run (:meth:`PacingLoops.flush_acks`) the node waits until its reliable
+readers have acknowledged the last messages: an exiting writer takes undelivered ones
+with it. In lockstep and fast nothing paces the run but the simulator (and its
+controller), so a reader outside the loop, a recorder starved by a loaded machine, can
+be far behind when the run ends: there the wait is ``EXIT_ACK_TIMEOUT`` s (an
+acknowledgement can wait for the writer's next heartbeat, 3 s in Fast DDS), and the
+history the reader catches up from is deep (``qos_depth``: sim_params). Topics whose
+readers had not acknowledged are the summary's ``unacknowledged_topics``.
 """
 
 from __future__ import annotations
@@ -29,6 +38,10 @@ DRAIN_MAX = 200
 #: realtime: no deferred message is started later than this many physics periods before
 #: the next deadline (sending one takes ~0.02-0.2 ms here; a tick is late after one period)
 PUMP_MARGIN = 0.3
+#: lockstep and fast: wall s the node waits at exit for its readers (see above)
+EXIT_ACK_TIMEOUT = 10.0
+#: realtime: the same (the wall clock paces the run: readers keep up)
+EXIT_ACK_TIMEOUT_REALTIME = 1.0
 
 
 class PacingLoops:
@@ -63,6 +76,7 @@ class PacingLoops:
         self._run_wall, self._run_wall_since = 0.0, None
         self._rebase = True
         self._state_sent_wall = self._period_wall = None
+        self.unacknowledged_topics = set()
 
     # ------------------------------------------------------------------ wall time
     def _account_wall(self, now, running=True):
@@ -121,6 +135,38 @@ class PacingLoops:
             if p.pending:
                 done = p.pump(until) and done
         return done
+
+    # ------------------------------------------------------------------ acknowledgements
+    def _await_acks(self, timeout):
+        """Wait (``timeout`` wall s in all) until the reliable readers of every topic have
+        acknowledged what was published; the topics still unacknowledged."""
+        from rclpy.duration import Duration
+
+        end = time.monotonic() + timeout
+        late = []
+        for p in self.all_publishers():
+            for pub in p.pub.values():
+                left = max(0.0, end - time.monotonic())
+                try:
+                    ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * NS_PER_S)))
+                except Exception:  # noqa: BLE001 - a publisher being torn down: nothing to wait for
+                    continue
+                if not ok:
+                    late.append(pub.topic_name)
+        return late
+
+    def flush_acks(self):
+        """At the end of a run: wait until reliable readers acknowledged the last messages
+        (``EXIT_ACK_TIMEOUT`` s in lockstep and fast, ``EXIT_ACK_TIMEOUT_REALTIME`` s in
+        realtime), so that a recorder has the final states."""
+        if not self.context.ok():
+            return
+        timeout = EXIT_ACK_TIMEOUT_REALTIME if self.mode == "realtime" else EXIT_ACK_TIMEOUT
+        late = self._await_acks(timeout)
+        if late:
+            self.unacknowledged_topics.update(late)
+            self.log.warning(f"at exit, the reliable readers of {', '.join(late)} had not acknowledged the last "
+                             f"messages within {timeout:g} s: they may lack the run's final states")
 
     # ------------------------------------------------------------------ loops
     def run_loop(self):

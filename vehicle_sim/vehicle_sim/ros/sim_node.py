@@ -385,21 +385,6 @@ class SimNode(PacingLoops):
     def stop(self):
         self.session.stop()
 
-    def flush(self, timeout=1.0):
-        """Wait (up to ``timeout`` s in all) until reliable subscribers acknowledged the
-        last messages, so that a run's final states are not lost when the node exits."""
-        from rclpy.duration import Duration
-
-        if not self.context.ok():
-            return
-        end = time.monotonic() + timeout
-        for pub in self.publishers.pub.values():
-            left = end - time.monotonic()
-            if left <= 0:
-                break
-            with contextlib.suppress(Exception):
-                pub.wait_for_all_acked(Duration(nanoseconds=int(left * NS_PER_S)))
-
     def run(self):
         """The physics loop; returns the exit code."""
         from rclpy.executors import ExternalShutdownException
@@ -442,6 +427,7 @@ class SimNode(PacingLoops):
             if self.context.ok():
                 with contextlib.suppress(Exception):
                     self.diagnostics.publish()
+                self.flush_acks()
             print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
         return self.exit_code
 
@@ -471,8 +457,7 @@ def main(argv=None):
             print(f"sim_node: configuration error: {e}", file=sys.stderr)
             code = 2
             return code
-        code = node.run()
-        node.flush()
+        code = node.run()          # (its end waits for the readers: flush_acks)
         return code
     except KeyboardInterrupt:
         return 0

@@ -18,6 +18,13 @@ from . import command_interfaces, foxglove_bridge
 
 NS_PER_S = 1_000_000_000
 
+#: automatic writer history depth (qos_depth 0): realtime keeps the few newest messages
+#: for a slow reader (stale states are worth nothing to it); lockstep and fast keep
+#: 10000 (100 s at 100 Hz): their readers want every message, and a writer's history
+#: costs memory only for what a reader has not yet acknowledged
+REALTIME_DEPTH = 50
+PACED_DEPTH = 10000
+
 # name: (default, description). Defaults of None come from the scenario file (or the
 # fallback in brackets).
 PARAMETERS = {
@@ -53,7 +60,10 @@ PARAMETERS = {
     "lockstep_resend": (0.25, "lockstep: wall s without the period's command before the state is re-sent"),
     "lockstep_timeout": (0.0, "lockstep: wall s to wait for a command before advancing anyway; 0 = forever"),
     "max_catch_up": (0.5, "realtime: s of lag after which the clock is re-based (time dropped)"),
-    "qos_depth": (50, "history depth of the state topics"),
+    "qos_depth": (0, "history depth of the state topics (/tf and /clock: at least that); 0 = automatic: "
+                     f"{REALTIME_DEPTH} in realtime, {PACED_DEPTH} in lockstep and fast (a reader that falls "
+                     "behind a simulator paced by nothing else, a recorder on a loaded machine, finds what it "
+                     "has not taken still there)"),
     "executor": ("events", "events (rclpy.experimental.EventsExecutor) | single"),
     "on_model_error": ("pause", "pause | exit (exit code 3)"),
     "realtime_priority": (0, "realtime: SCHED_FIFO priority of the physics loop; 0 = normal scheduling"),
@@ -205,7 +215,8 @@ def configure(declare, node_namespace, scenario=None):
             raise ConfigurationError(f"parameter '{k}' = {v!r}: must be in [0, 1]")
     num("safe_command.gear", integer=True)
     pacing = {"lockstep_resend": num("lockstep_resend", 0.0, True), "lockstep_timeout": num("lockstep_timeout", 0.0),
-              "max_catch_up": num("max_catch_up", 0.0, True), "qos_depth": num("qos_depth", 1, integer=True)}
+              "max_catch_up": num("max_catch_up", 0.0, True),
+              "qos_depth": num("qos_depth", 0, integer=True) or (REALTIME_DEPTH if mode == "realtime" else PACED_DEPTH)}
     choice("executor", ("events", "single"))
     if not isinstance(p["publish_thread"], bool):
         raise ConfigurationError(f"parameter 'publish_thread' = {p['publish_thread']!r}: expected true or false")

@@ -35,11 +35,13 @@ from .sim_layouts import message_class, probe_values, state_layouts, tf_static_m
 
 
 def qos_profile(qos_class, qos_depth):
-    """The rclpy QoSProfile of a catalogue QoS class (``qos_depth`` for the state topics)."""
+    """The rclpy QoSProfile of a catalogue QoS class (``qos_depth`` for the state topics,
+    at least that for the other streams: /tf, /clock)."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     q = QOS[qos_class]
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=qos_depth if q.depth is None else q.depth,
+    depth = qos_depth if q.depth is None else max(q.depth, qos_depth) if q.stream else q.depth
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if q.reliable else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if q.transient_local else DurabilityPolicy.VOLATILE)
 

@@ -162,6 +162,31 @@ def _hold(t_src, v_src, t):
     return out
 
 
+class IncompleteRecordingError(RuntimeError):
+    """The run's recording lacks odometry messages: its metrics would be wrong."""
+
+
+def check_complete(topic, stamps_ns, sc):
+    """The odometry of a lockstep run (``stamps_ns``, re-sends removed) is one message per
+    publish and control instant (it is published at both) from t = 0 to the last period
+    an offline run steps; raise IncompleteRecordingError naming what is missing (a metric
+    from a recording with a hole or without its end is a wrong answer)."""
+    dt_ns = int(round(1e9 / sc.physics_rate))
+    end_ns = int(round((sc.duration - 0.5 / sc.control_rate) * 1e9))
+    steps = [int(round(sc.physics_rate / r)) for r in (sc.publish_rate, sc.control_rate)]
+    want = np.union1d(*(np.arange(0, end_ns, m * dt_ns, dtype=np.int64) for m in steps))
+    n = len(want)
+    got = np.asarray(stamps_ns, np.int64)
+    if len(got) == n and np.all(np.abs(got - want) <= 1000):
+        return
+    missing = np.setdiff1d(np.round(want / 1e3), np.round(got / 1e3)) * 1e-6      # s, at us resolution
+    where = (f"the first at {missing[0]:.3f} s, the last at {missing[-1]:.3f} s" if len(missing) > 1
+             else f"at {missing[0]:.3f} s" if len(missing) else "none missing, but out of order or repeated")
+    raise IncompleteRecordingError(f"the run's recording is incomplete: {topic} has {len(got)} of the {n} "
+                                   f"messages of the run ({len(missing)} missing, {where}); "
+                                   f"its metrics would be wrong")
+
+
 def channels(bag, sc):
     """The run's channels from its recording (see the module docstring)."""
     from ..bag import BagReader
@@ -173,6 +198,10 @@ def channels(bag, sc):
     odom = r.columns(f"{ns}/odom")
     t = odom.time_s()
     keep = t < sc.duration - 0.5 / sc.control_rate        # the periods an offline run steps
+    first = np.zeros(len(t), bool)                         # a lockstep re-send repeats a stamp
+    first[np.unique(np.asarray(odom["stamp"]), return_index=True)[1]] = True
+    keep &= first
+    check_complete(f"{ns}/odom", odom["stamp"][keep], sc)
     g = lambda c, k: np.asarray(c[k], float)[keep] if c is odom else np.asarray(c[k], float)   # noqa: E731
     t = t[keep]
     q = [g(odom, f"pose.pose.orientation.{a}") for a in "xyzw"]

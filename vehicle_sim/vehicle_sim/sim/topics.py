@@ -28,14 +28,15 @@ class QosClass:
     depth: int | None   # None: the node's qos_depth parameter
     reliable: bool = True
     transient_local: bool = False
+    stream: bool = False    # one message per instant: the depth is at least qos_depth
 
 
 #: QoS classes (every publisher offers reliable: it matches reliable and best-effort readers)
 QOS = {
     "state": QosClass(None),                        # volatile, deep enough for bursts
-    "tf": QosClass(100),                            # as tf2_ros
+    "tf": QosClass(100, stream=True),               # as tf2_ros
     "tf_static": QosClass(1, transient_local=True),
-    "clock": QosClass(10),
+    "clock": QosClass(10, stream=True),
     "diagnostics": QosClass(10),
     # reliable: no lockstep period is lost; deep: a burst at the highest documented command
     # rate (MAX_COMMAND_RATE for 1 s) waits in the reader's history instead of replacing

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib.util
+import json
 import os
 import signal
 import subprocess
@@ -75,6 +76,7 @@ class Node:
                                       stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent, text=True,
                                       bufsize=1)
         self.lines = []
+        self.summary = None             # the node's "vehicle_sim summary:" JSON line, parsed
         self._thread = threading.Thread(target=self._pump, args=(out,), daemon=True)
         self._thread.start()
 
@@ -83,6 +85,9 @@ class Node:
             self.lines.append(line)
             if len(self.lines) > 200:
                 del self.lines[:100]
+            if line.startswith("vehicle_sim summary: "):
+                with contextlib.suppress(ValueError):
+                    self.summary = json.loads(line.split(": ", 1)[1])
             if out is not None:
                 out.write(f"[{self.name}] {line}")
                 out.flush()
@@ -176,6 +181,17 @@ class Launcher:
         for n in self.nodes:
             n.finish()
 
+    def _report_unacknowledged(self, sim):
+        """Repeat the simulator's report of topics whose readers did not acknowledge every
+        message (ros/sim_loops.py: back-pressure), when there is a recorder (the nodes are
+        stopped and their output read: stop_all)."""
+        late = set((sim.summary or {}).get("unacknowledged_topics") or ())
+        rec = next((n for n in self.nodes if n.name == "recorder"), None)
+        if late and rec is not None:
+            self.say(f"WARNING: the simulator's readers of {', '.join(sorted(late))} did not acknowledge "
+                     f"every message in time: the recording may lack messages on "
+                     f"{', '.join(sorted(late))} (a stalled or dead subscriber; see the simulator's log)")
+
     def supervise(self, main_node, ros=None, duration=None):
         """Wait until ``main_node`` (the simulator) exits or another node dies or a signal
         arrives; stop everything; return the exit status. With ``ros`` watching /clock,
@@ -227,6 +243,7 @@ class Launcher:
         else:
             self.stop_all(signal.SIGINT)
         codes = {n.name: n.poll() for n in self.nodes}
+        self._report_unacknowledged(main_node)
         if failed:
             n, rc = failed
             tail = "".join(n.lines[-10:])
