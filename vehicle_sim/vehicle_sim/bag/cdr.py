@@ -179,31 +179,36 @@ def serialize(msg):
     return Template(msg).data
 
 
-def _set_path(msg, path, value):
-    """Set ``a.b[2].c`` on a message object."""
-    parts = path.replace("]", "").replace("[", ".").split(".")
+def _path_parts(path):
+    """``a.b[2].c`` -> ["a", "b", 2, "c"]: attribute names and sequence indices."""
+    return [int(p) if p.isdigit() else p for p in path.replace("]", "").replace("[", ".").split(".")]
+
+
+def get_path(msg, path):
+    """The value at ``a.b[2].c`` of a message object."""
     obj = msg
-    for i, p in enumerate(parts):
-        last = i == len(parts) - 1
-        if p.isdigit():
-            k = int(p)
-            if last:
-                seq = obj
-                seq[k] = value
-            else:
-                obj = obj[k]
-        else:
-            if last:
-                cur = getattr(obj, p)
-                if isinstance(cur, bool):
-                    value = bool(value)
-                elif isinstance(cur, int) and not isinstance(cur, bool):
-                    value = int(value)
-                elif isinstance(cur, float):
-                    value = float(value)
-                setattr(obj, p, value)
-            else:
-                obj = getattr(obj, p)
+    for p in _path_parts(path):
+        obj = obj[p] if isinstance(p, int) else getattr(obj, p)
+    return obj
+
+
+def _set_path(msg, path, value):
+    """Set ``a.b[2].c`` on a message object (a field's value converted to its type)."""
+    *head, last = _path_parts(path)
+    obj = msg
+    for p in head:
+        obj = obj[p] if isinstance(p, int) else getattr(obj, p)
+    if isinstance(last, int):
+        obj[last] = value
+        return
+    cur = getattr(obj, last)
+    if isinstance(cur, bool):
+        value = bool(value)
+    elif isinstance(cur, int):
+        value = int(value)
+    elif isinstance(cur, float):
+        value = float(value)
+    setattr(obj, last, value)
 
 
 # ----------------------------------------------------------------------------- fast readers

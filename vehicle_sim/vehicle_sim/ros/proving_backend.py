@@ -45,7 +45,7 @@ import time
 import numpy as np
 
 from ..drivers import Command
-from ..bag.cdr import read_stamp
+from ..bag.cdr import get_path, read_stamp
 from ..core.dynamics import quat_to_R
 from ..proving.backend import CORNERS, resolve_vehicle, sample_from_outputs
 from ..sim.outputs import frames
@@ -111,18 +111,9 @@ def outputs_from_fields(t, f, gravity):
             "steering_wheel_torque": f["steering_state"]["steering_wheel_torque"]}
 
 
-def _get_path(msg, path):
-    for part in path.split("."):
-        name, _, idx = part.partition("[")
-        msg = getattr(msg, name)
-        if idx:
-            msg = msg[int(idx[:-1])]
-    return msg
-
-
 def outputs_from_messages(t, msgs, gravity):
     """:func:`outputs_from_fields` from message objects (key of ``SAMPLE_KEYS`` -> message)."""
-    return outputs_from_fields(t, {k: {p: _get_path(m, p) for p in SAMPLE_FIELDS[k]} for k, m in msgs.items()},
+    return outputs_from_fields(t, {k: {p: get_path(m, p) for p in SAMPLE_FIELDS[k]} for k, m in msgs.items()},
                                gravity)
 
 
@@ -151,7 +142,7 @@ class FieldReader:
 
         self.deserialized += 1
         m = deserialize_message(data, self.cls)
-        return {p: _get_path(m, p) for p in self.paths}
+        return {p: get_path(m, p) for p in self.paths}
 
 
 def path_message(path, length, frame="odom", step=PATH_STEP):
