@@ -208,6 +208,12 @@ def lockstep_figures(duration, repeat, collect=True, log=print):
     fraction = best / best_phys
     # the simulator's own split: physics over the whole control period, same processes
     shares = [r["period_ms"]["physics"] / r["period_wall_ms"] for r in runs if r["period_ms"]["physics"]]
+    # the best fraction an external rclpy controller allows: the physics of a period over the
+    # physics plus one bare round trip (no Python of the simulator's or the controller's own)
+    physics_ms = 1e3 / (runs[0]["control_rate"] * best_phys)
+    bound = physics_ms / (physics_ms + floor["median_ms"])
+    log(f"lockstep fraction of physics {fraction:.3f}; with nothing but the bare round trip beyond the physics "
+        f"({physics_ms:.3f} + {floor['median_ms']:.3f} ms) it would be {bound:.3f}")
     return {"lockstep_rtf": round(best, 3), "lockstep_fraction_of_physics": round(fraction, 3),
             "lockstep_physics_rtf": round(best_phys, 3),
             "lockstep_physics_share_in_node": round(max(shares), 3) if shares else None,
@@ -216,7 +222,8 @@ def lockstep_figures(duration, repeat, collect=True, log=print):
             "lockstep_period_ms": {k: round(min(r["period_ms"][k] for r in runs), 4)
                                    for k in ("physics", "publish", "wait")},
             "lockstep_collector": collect,
-            "lockstep_transport_floor_ms": round(floor["median_ms"], 4)}
+            "lockstep_transport_floor_ms": round(floor["median_ms"], 4),
+            "lockstep_fraction_transport_bound": round(bound, 3)}
 
 
 def realtime_figures(seconds, baseline_seconds, rates=(100, 500), subscribe="all", priority=0, log=print,
