@@ -183,7 +183,7 @@ class Launcher:
 
     def _report_unacknowledged(self, sim):
         """Repeat the simulator's report of topics whose readers did not acknowledge every
-        message (ros/sim_loops.py: back-pressure), when there is a recorder (the nodes are
+        message (ros/sim_loops.py: the exit wait), when there is a recorder (the nodes are
         stopped and their output read: stop_all)."""
         late = set((sim.summary or {}).get("unacknowledged_topics") or ())
         rec = next((n for n in self.nodes if n.name == "recorder"), None)
