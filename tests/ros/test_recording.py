@@ -633,6 +633,8 @@ def test_a_recorder_starved_for_seconds_in_lockstep_loses_nothing(ros_env, tmp_p
         stamps = np.unique(r.columns(topic)["stamp"])                 # (lockstep re-sends repeat a stamp)
         assert len(stamps) == len(want) and np.array_equal(stamps, want), \
             f"{topic}: {len(stamps)} of {len(want)} periods recorded"
+    # the launcher checked the file the same way (vehicle_sim.sim.streams)
+    assert "every message the simulator published on its 4 state streams" in log, log
 
 
 @pytest.mark.timeout(300)
@@ -649,3 +651,5 @@ def test_a_recorder_stopped_past_the_end_is_reported_and_the_simulator_exits(ros
     assert "/vehicle/odom" in summary["unacknowledged_topics"], summary
     assert "had not acknowledged the last messages within 10 s" in log, log
     assert "the recording may lack messages on" in log, log
+    # and the file, checked by the launcher, lacks them indeed: the end of the run
+    assert "lacks messages the simulator published: " in log and "s of a run from 0 to 5 s" in log, log

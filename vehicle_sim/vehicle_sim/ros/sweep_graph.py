@@ -171,10 +171,11 @@ def check_complete(topic, stamps_ns, sc):
     publish and control instant (it is published at both) from t = 0 to the last period
     an offline run steps; raise IncompleteRecordingError naming what is missing (a metric
     from a recording with a hole or without its end is a wrong answer)."""
-    dt_ns = int(round(1e9 / sc.physics_rate))
+    from ..sim.streams import RunRates, expected_stamps
+
+    rates = RunRates(sc.physics_rate, sc.publish_rate, sc.control_rate, lockstep=True)
     end_ns = int(round((sc.duration - 0.5 / sc.control_rate) * 1e9))
-    steps = [int(round(sc.physics_rate / r)) for r in (sc.publish_rate, sc.control_rate)]
-    want = np.union1d(*(np.arange(0, end_ns, m * dt_ns, dtype=np.int64) for m in steps))
+    want = expected_stamps(rates, "odom", 0, end_ns - 1)
     n = len(want)
     got = np.asarray(stamps_ns, np.int64)
     if len(got) == n and np.all(np.abs(got - want) <= 1000):

@@ -15,7 +15,39 @@ import sys
 
 from ..bag.format import BagError
 from ..bag.info import format_info, info
+from ..bag.reader import BagReader
 from ..bag.recover import recover
+from ..sim import streams
+
+
+def stream_info(path):
+    """Whether each recorded state stream holds every stamp the simulator published
+    (vehicle_sim.sim.streams), for ``vsim bag info``: {"rates": {...} or None, "streams":
+    [{"name", "complete", "whole_run", "expected", "recorded", "missing", "summary"}]}."""
+    r = BagReader(path)
+    rates = streams.run_rates(r)
+    out = {"rates": None if rates is None else dict(vars(rates)), "streams": []}
+    if rates is None:
+        return out
+    for name in sorted(r.topics):
+        rep = streams.stream_report(r, name, rates)
+        if rep is None or not rep.expected:
+            continue
+        out["streams"].append({"name": name, "complete": rep.complete, "whole_run": rep.covers_run(rates),
+                               "expected": rep.expected, "recorded": rep.recorded, "missing": len(rep.missing),
+                               "first_s": rep.first_ns / 1e9, "last_s": rep.last_ns / 1e9, "summary": rep.describe()})
+    return out
+
+
+def format_streams(d):
+    if d["rates"] is None:
+        return "Streams:           not checked (no simulator rates in the metadata)"
+    bad = [x for x in d["streams"] if not x["complete"]]
+    lines = [f"Streams:           {'every' if not bad else 'NOT every'} message the simulator published "
+             f"between each stream's first and last ({len(d['streams'])} state streams)"]
+    for x in d["streams"]:
+        lines.append(f"  {x['summary']}" + ("" if x["whole_run"] else " (not the whole run)"))
+    return "\n".join(lines)
 
 
 def build_parser():
@@ -43,7 +75,10 @@ def main(argv=None):
     try:
         if a.cmd == "info":
             d = info(a.file)
-            print(json.dumps(d, indent=2) if a.json else format_info(d, a.verbose))
+            if d["complete"]:
+                d["streams"] = stream_info(a.file)
+            print(json.dumps(d, indent=2) if a.json
+                  else format_info(d, a.verbose) + ("\n" + format_streams(d["streams"]) if "streams" in d else ""))
             return 0
         if a.cmd == "recover":
             res = recover(a.file, a.output)

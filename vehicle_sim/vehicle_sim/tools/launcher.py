@@ -32,6 +32,7 @@ import contextlib
 import importlib.util
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -66,6 +67,10 @@ def _die_with_parent():
         ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
 
 
+#: the recorder's last line (vehicle_sim.ros.recorder.main)
+_RECORDED = re.compile(r"recorded \d+ messages to (.+?)(?: \(stopped by signal \d+\))?$")
+
+
 class Node:
     """A supervised child process; its output is copied line by line with a prefix."""
 
@@ -77,6 +82,7 @@ class Node:
                                       bufsize=1)
         self.lines = []
         self.summary = None             # the node's "vehicle_sim summary:" JSON line, parsed
+        self.recorded = None            # a recorder's output file ("recorded N messages to FILE")
         self._thread = threading.Thread(target=self._pump, args=(out,), daemon=True)
         self._thread.start()
 
@@ -88,6 +94,9 @@ class Node:
             if line.startswith("vehicle_sim summary: "):
                 with contextlib.suppress(ValueError):
                     self.summary = json.loads(line.split(": ", 1)[1])
+            m = _RECORDED.match(line.rstrip("\n"))
+            if m:
+                self.recorded = m.group(1)
             if out is not None:
                 out.write(f"[{self.name}] {line}")
                 out.flush()
@@ -191,6 +200,35 @@ class Launcher:
             self.say(f"WARNING: the simulator's readers of {', '.join(sorted(late))} did not acknowledge "
                      f"every message in time: the recording may lack messages on "
                      f"{', '.join(sorted(late))} (a stalled or dead subscriber; see the simulator's log)")
+
+    def check_recording(self):
+        """Say whether the recorder's file holds every message the simulator published on
+        each recorded state stream (vehicle_sim.sim.streams), and if not what is missing."""
+        rec = next((n for n in self.nodes if n.name == "recorder"), None)
+        path = rec.recorded if rec is not None else None
+        if not path or not os.path.exists(path):
+            return
+        from .bag import stream_info
+
+        try:
+            d = stream_info(path)
+        except Exception as e:  # noqa: BLE001 - the run is over; report, do not fail on the check
+            self.say(f"could not check the recording {path}: {type(e).__name__}: {e}")
+            return
+        if d["rates"] is None or not d["streams"]:
+            return
+        # the recorder was subscribed before the simulation started; unless the run was
+        # stopped by a signal, it ran to its duration: each stream holds the whole run
+        end = d["rates"]["duration"] if self._signal is None else None
+        problems = [x["summary"] for x in d["streams"] if not x["complete"]]
+        if end:
+            problems += [f"{x['name']}: {x['first_s']:.3f} to {x['last_s']:.3f} s of a run from 0 to {end:g} s"
+                         for x in d["streams"] if x["complete"] and not x["whole_run"]]
+        if not problems:
+            self.say(f"recording {path}: every message the simulator published on its {len(d['streams'])} "
+                     f"state streams")
+            return
+        self.say(f"WARNING: the recording {path} lacks messages the simulator published: " + "; ".join(problems))
 
     def supervise(self, main_node, ros=None, duration=None):
         """Wait until ``main_node`` (the simulator) exits or another node dies or a signal
@@ -472,7 +510,9 @@ def cmd_launch(args):
                       + (f" ({res.message})" if "once matched" in res.message else ""))
                 if args.progress:
                     ros.watch_clock()
-        return L.supervise(sim, ros, args.duration if args.duration is not None else sc.duration)
+        code = L.supervise(sim, ros, args.duration if args.duration is not None else sc.duration)
+        L.check_recording()
+        return code
     finally:
         L.close()
 

@@ -79,7 +79,27 @@ def read(path):
         v = out[k]
         if len(v) == 0:
             raise ValueError(f"{path}: no '{k}' messages (topics command, odom, tire_states are needed)")
+    _check_streams(path)
     return out
+
+
+def _check_streams(path):
+    """A recording whose odometry or tyre states have a hole would give wrong phases and
+    peaks: a ValueError naming what is missing (vehicle_sim.sim.streams; a recording that
+    ends early is the report's own business: it does not claim an exit)."""
+    from ..bag import BagReader
+    from ..sim import streams
+
+    r = BagReader(path)
+    rates = streams.run_rates(r)
+    if rates is None:
+        return
+    for topic in sorted(r.topics):
+        if streams.stream_key(topic) in ("odom", "tire_states"):
+            rep = streams.stream_report(r, topic, rates)
+            if rep is not None and not rep.complete:
+                raise ValueError(f"{path}: {rep.describe()}: the report would be wrong "
+                                 f"(`vsim bag info` checks every stream)")
 
 
 def steady_speed(scenario):
