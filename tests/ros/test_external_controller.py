@@ -16,13 +16,17 @@ def test_minimal_external_controller_in_lockstep(ros_domain_id):
         odom = env.subscribe("/vehicle/odom", "nav_msgs/msg/Odometry")
         cmd = env.subscribe("/vehicle/command", "vehicle_sim_msgs/msg/DriverCommand")
         sim = env.start("vsim", [sys.executable, "-m", "vehicle_sim.cli", "sim", scenario("step_steer"),
-                                 "--mode", "lockstep", "--duration", "3", "-p", "initial.speed:=12.0",
+                                 "--mode", "lockstep", "--duration", "3", "--paused", "-p", "initial.speed:=12.0",
                                  "-p", "initial.y:=0.5"])
-        # lockstep waits for the controller: start it once this process's odometry
-        # subscription is matched, or a loaded machine can run the 3 s before it is (this
-        # collector once saw no message and no publisher)
-        env.wait_for_publishers(odom, timeout=60)
         env.start("controller", [sys.executable, os.path.join(REPO, "docs", "examples", "minimal_controller.py")])
+        # the 3 s run takes well under a second: it starts once this process's collectors
+        # are matched with the simulator and the controller, or a loaded machine runs it
+        # before they are (one collector once saw no message and no publisher, then the
+        # other no command); a subscription the controller has not matched yet at t = 0
+        # gets the period's state again (lockstep re-sends it while it waits)
+        env.wait_for_publishers(odom, cmd, timeout=60)
+        env.wait_for(lambda: env.node.count_subscribers("/vehicle/odom") >= 2, 60, "the controller's subscription")
+        env.call("/vehicle/sim/resume", timeout=60)
         env.wait_for(lambda: sim.poll() is not None, 90, "the simulation to reach 3 s", check_processes=False)
         assert sim.returncode == 0, sim.tail()
         # the final state was acknowledged before the simulator exited: wait until this
