@@ -651,5 +651,7 @@ def test_a_recorder_stopped_past_the_end_is_reported_and_the_simulator_exits(ros
     assert "/vehicle/odom" in summary["unacknowledged_topics"], summary
     assert "had not acknowledged the last messages within 10 s" in log, log
     assert "the recording may lack messages on" in log, log
-    # and the file, checked by the launcher, lacks them indeed: the end of the run
-    assert "lacks messages the simulator published: " in log and "s of a run from 0 to 5 s" in log, log
+    # and the file, checked by the launcher, lacks them indeed: the end of the run, or all
+    # of it (under two CPU hogs the recorder was stopped before it took a message)
+    assert "lacks messages the simulator published: " in log, log
+    assert "/vehicle/odom: no messages" in log or "s of a run from 0 to 5 s" in log, log

@@ -86,6 +86,12 @@ def test_vsim_bag_info_says_a_recording_holds_every_message_or_which_are_missing
     with pytest.raises(ValueError, match=r"tire_states: 47 of 3601 missing .*the report would be wrong"):
         read(holed)
 
+    empty = tmp_path / "empty.mcap"                             # a recorder stopped before the run began
+    _copy_without(EXAMPLE, empty, "/vehicle/odom", set(range(3601)))
+    assert tool.main(["info", str(empty)]) == 0
+    out = capsys.readouterr().out
+    assert "NOT every message" in out and "  /vehicle/odom: no messages" in out
+
     cut = tmp_path / "cut.mcap"                                   # the last 0.47 s lost: no hole, not the run
     _copy_without(EXAMPLE, cut, "/vehicle/odom", set(range(3554, 3601)))
     rep = ST.stream_report(BagReader(cut), "/vehicle/odom")
@@ -108,3 +114,20 @@ def test_without_rates_the_streams_are_not_checked(tmp_path, capsys):
         w.add_topic("/vehicle/odom", "nav_msgs/msg/Odometry")
     assert tool.main(["info", str(p)]) == 0
     assert "Streams:           not checked (no simulator rates in the metadata)" in capsys.readouterr().out
+
+
+def test_a_launcher_checks_a_file_without_rates_with_its_scenarios(tmp_path):
+    """A recorder stopped before it fetched the simulator's parameters leaves no rates in
+    the file, and one stopped before any message no topic: `vsim launch` checks it with
+    the scenario's rates and topics (stream_info's fallback and topics)."""
+    from vehicle_sim.tools.bag import stream_info
+
+    p = tmp_path / "bare.mcap"
+    with BagWriter(p) as w:
+        w.add_topic("/vehicle/odom", "nav_msgs/msg/Odometry")
+    assert stream_info(p)["rates"] is None
+    assert stream_info(p, fallback=ST.RunRates(1000.0, 100.0, 100.0, True, 5.0))["streams"] == []
+    # (a file without a message of a topic has no record of it: the launcher names its topics)
+    d = stream_info(p, fallback=ST.RunRates(1000.0, 100.0, 100.0, True, 5.0), topics=["/vehicle/odom", "/x"])
+    assert d["rates_from"] == "fallback"
+    assert [x["summary"] for x in d["streams"]] == ["/vehicle/odom: no messages"]

@@ -20,18 +20,29 @@ from ..bag.recover import recover
 from ..sim import streams
 
 
-def stream_info(path):
+def stream_info(path, fallback=None, topics=()):
     """Whether each recorded state stream holds every stamp the simulator published
-    (vehicle_sim.sim.streams), for ``vsim bag info``: {"rates": {...} or None, "streams":
-    [{"name", "complete", "whole_run", "expected", "recorded", "missing", "summary"}]}."""
+    (vehicle_sim.sim.streams), for ``vsim bag info``: {"rates": {...} or None,
+    "rates_from": "metadata" | "fallback", "streams": [{"name", "complete", "whole_run",
+    "expected", "recorded", "missing", "summary"}]}. ``fallback``: the RunRates to use
+    when the metadata has none; ``topics``: those the file should hold (a launcher knows
+    its scenario's), a state stream among them absent from the file has no messages."""
     r = BagReader(path)
     rates = streams.run_rates(r)
-    out = {"rates": None if rates is None else dict(vars(rates)), "streams": []}
+    origin = "metadata"
+    if rates is None and fallback is not None:
+        rates, origin = fallback, "fallback"
+    out = {"rates": None if rates is None else dict(vars(rates)), "rates_from": origin, "streams": []}
     if rates is None:
         return out
-    for name in sorted(r.topics):
-        rep = streams.stream_report(r, name, rates)
-        if rep is None or not rep.expected:
+    for name in sorted(set(r.topics) | {t for t in topics if streams.stream_key(t)}):
+        rep = streams.stream_report(r, name, rates) if name in r.topics else None
+        if rep is None and name in r.topics:
+            continue
+        if rep is None or (not rep.recorded and not rep.unexpected):      # absent, or no message
+            out["streams"].append({"name": name, "complete": False, "whole_run": False, "expected": None,
+                                   "recorded": 0, "missing": None, "first_s": None, "last_s": None,
+                                   "summary": f"{name}: no messages"})
             continue
         out["streams"].append({"name": name, "complete": rep.complete, "whole_run": rep.covers_run(rates),
                                "expected": rep.expected, "recorded": rep.recorded, "missing": len(rep.missing),

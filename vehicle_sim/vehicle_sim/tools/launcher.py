@@ -201,9 +201,12 @@ class Launcher:
                      f"every message in time: the recording may lack messages on "
                      f"{', '.join(sorted(late))} (a stalled or dead subscriber; see the simulator's log)")
 
-    def check_recording(self):
+    def check_recording(self, rates=None, topics=()):
         """Say whether the recorder's file holds every message the simulator published on
-        each recorded state stream (vehicle_sim.sim.streams), and if not what is missing."""
+        each recorded state stream (vehicle_sim.sim.streams), and if not what is missing.
+        ``rates``: the scenario's RunRates, for a file without the simulator's parameters
+        (a recorder stopped before it had fetched them); ``topics``: the recorded ones (a
+        file without any message of a topic has no record of it either)."""
         rec = next((n for n in self.nodes if n.name == "recorder"), None)
         path = rec.recorded if rec is not None else None
         if not path or not os.path.exists(path):
@@ -211,7 +214,7 @@ class Launcher:
         from .bag import stream_info
 
         try:
-            d = stream_info(path)
+            d = stream_info(path, fallback=rates, topics=topics)
         except Exception as e:  # noqa: BLE001 - the run is over; report, do not fail on the check
             self.say(f"could not check the recording {path}: {type(e).__name__}: {e}")
             return
@@ -228,7 +231,10 @@ class Launcher:
             self.say(f"recording {path}: every message the simulator published on its {len(d['streams'])} "
                      f"state streams")
             return
-        self.say(f"WARNING: the recording {path} lacks messages the simulator published: " + "; ".join(problems))
+        note = " (the file has no simulator parameters: the scenario's rates were used)" \
+            if d["rates_from"] == "fallback" else ""
+        self.say(f"WARNING: the recording {path} lacks messages the simulator published{note}: "
+                 + "; ".join(problems))
 
     def supervise(self, main_node, ros=None, duration=None):
         """Wait until ``main_node`` (the simulator) exits or another node dies or a signal
@@ -510,8 +516,12 @@ def cmd_launch(args):
                       + (f" ({res.message})" if "once matched" in res.message else ""))
                 if args.progress:
                     ros.watch_clock()
-        code = L.supervise(sim, ros, args.duration if args.duration is not None else sc.duration)
-        L.check_recording()
+        duration = args.duration if args.duration is not None else sc.duration
+        code = L.supervise(sim, ros, duration)
+        from ..sim.streams import RunRates
+
+        L.check_recording(RunRates(sc.physics_rate, sc.publish_rate, sc.control_rate, mode == "lockstep", duration),
+                          [_resolve_topic(ns, t) for t in topics] if with_recorder else ())
         return code
     finally:
         L.close()
