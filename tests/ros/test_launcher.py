@@ -120,7 +120,7 @@ def test_launcher_rejects_a_bad_scenario(tmp_path):
 
 #: lockstep runs ~10x real time and this test's collector lags it under load: the driver
 #: was once killed at t = 7.4 s of an 8 s run (two CPU hogs), so lockstep gets room
-DURATIONS = {"realtime": 8.0, "lockstep": 40.0}
+DURATIONS = {"realtime": 8.0, "lockstep": 20.0}
 
 
 @pytest.mark.timeout(240)
@@ -152,6 +152,9 @@ def test_on_driver_exit_safe_keeps_simulating_and_recording_on_the_safe_command(
             "command after command_timeout (--on-driver-exit safe)") in out
     assert f"duration {DURATION:g} s of simulation time reached" in out
     assert "the run went on without it on the safe command" in out
+    if mode == "lockstep":      # the dead driver never acknowledges its odometry: 2 s, not 10
+        assert "had not acknowledged the last messages within 2 s" in out, out
+        assert "node 'driver' died during the run and never acknowledged" in out, out
     r = BagReader(out_bag)
     odom_t = r.columns(f"{NS}/odom")["stamp"] / 1e9
     cmd_t = r.columns(f"{NS}/command")["stamp"] / 1e9

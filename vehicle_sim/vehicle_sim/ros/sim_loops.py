@@ -157,11 +157,13 @@ class PacingLoops:
 
     def flush_acks(self):
         """At the end of a run: wait until reliable readers acknowledged the last messages
-        (``EXIT_ACK_TIMEOUT`` s in lockstep and fast, ``EXIT_ACK_TIMEOUT_REALTIME`` s in
-        realtime), so that a recorder has the final states."""
+        (the parameter ``exit_ack_timeout`` s; automatic: ``EXIT_ACK_TIMEOUT`` s in lockstep
+        and fast, ``EXIT_ACK_TIMEOUT_REALTIME`` s in realtime), so that a recorder has the
+        final states."""
         if not self.context.ok():
             return
-        timeout = EXIT_ACK_TIMEOUT_REALTIME if self.mode == "realtime" else EXIT_ACK_TIMEOUT
+        timeout = float(getattr(self, "p", {}).get("exit_ack_timeout") or 0.0) or (
+            EXIT_ACK_TIMEOUT_REALTIME if self.mode == "realtime" else EXIT_ACK_TIMEOUT)
         late = self._await_acks(timeout)
         if late:
             self.unacknowledged_topics.update(late)

@@ -3,7 +3,7 @@ parameter and the value) and their translation into the session's configuration.
 
 Precedence: built-in defaults < the ``scenario`` file < ``--ros-args -p`` /
 ``--params-file``. Dynamic: ``initial.*`` (read by ~/reset), ``command_timeout``, ``command_max_age``,
-``lockstep_timeout``, ``wait_for_command``,
+``lockstep_timeout``, ``exit_ack_timeout``, ``wait_for_command``,
 ``safe_command.*``, ``duration``, ``real_time_factor``.
 """
 
@@ -59,6 +59,9 @@ PARAMETERS = {
     "wait_for_command": (False, "realtime/fast: hold the car at t = 0 until the first valid command"),
     "lockstep_resend": (0.25, "lockstep: wall s without the period's command before the state is re-sent"),
     "lockstep_timeout": (0.0, "lockstep: wall s to wait for a command before advancing anyway; 0 = forever"),
+    "exit_ack_timeout": (0.0, "wall s the node waits at exit for its reliable readers to acknowledge the last "
+                              "messages; 0 = automatic: 10 in lockstep and fast, 1 in realtime (vsim launch "
+                              "lowers it once a driver died: a dead reader never acknowledges)"),
     "max_catch_up": (0.5, "realtime: s of lag after which the clock is re-based (time dropped)"),
     "qos_depth": (0, "history depth of the state topics (/tf and /clock: at least that); 0 = automatic: "
                      f"{REALTIME_DEPTH} in realtime, {PACED_DEPTH} in lockstep and fast (a reader that falls "
@@ -214,6 +217,7 @@ def configure(declare, node_namespace, scenario=None):
         if not 0.0 <= v <= 1.0:
             raise ConfigurationError(f"parameter '{k}' = {v!r}: must be in [0, 1]")
     num("safe_command.gear", integer=True)
+    num("exit_ack_timeout", 0.0)
     pacing = {"lockstep_resend": num("lockstep_resend", 0.0, True), "lockstep_timeout": num("lockstep_timeout", 0.0),
               "max_catch_up": num("max_catch_up", 0.0, True),
               "qos_depth": num("qos_depth", 0, integer=True) or (REALTIME_DEPTH if mode == "realtime" else PACED_DEPTH)}
@@ -293,9 +297,9 @@ def check_update(params):
                 return "command_timeout must be > 0"
             if prm.name == "command_max_age" and not v >= 0:
                 return "command_max_age must be >= 0"
-        if prm.name == "lockstep_timeout" and (isinstance(prm.value, bool) or not isinstance(prm.value, (int, float))
-                                               or not prm.value >= 0):
-            return f"'lockstep_timeout' = {prm.value!r}: expected a number >= 0"
+        if prm.name in ("lockstep_timeout", "exit_ack_timeout") and (
+                isinstance(prm.value, bool) or not isinstance(prm.value, (int, float)) or not prm.value >= 0):
+            return f"'{prm.name}' = {prm.value!r}: expected a number >= 0"
             if prm.name == "real_time_factor" and not v > 0:
                 return "real_time_factor must be > 0"
     return None

@@ -47,6 +47,10 @@ SIGNAMES = {getattr(signal, n): n for n in dir(signal) if n.startswith("SIG") an
 #: lockstep_timeout (wall s) once the driver is gone under --on-driver-exit safe: the
 #: periods advance with the command in force (the safe one after command_timeout)
 LOCKSTEP_TIMEOUT_WITHOUT_DRIVER = 0.001
+#: exit_ack_timeout (wall s) once the driver is gone in lockstep or fast: its readers never
+#: acknowledge, so the simulator's exit wait for them (automatic: 10 s) would always run
+#: out; the recorder, which the wait is for, is checked after the run (check_recording)
+EXIT_ACK_TIMEOUT_WITHOUT_DRIVER = 2.0
 
 
 def _describe_exit(code):
@@ -197,9 +201,12 @@ class Launcher:
         late = set((sim.summary or {}).get("unacknowledged_topics") or ())
         rec = next((n for n in self.nodes if n.name == "recorder"), None)
         if late and rec is not None:
+            dead = (f"; node{'s' if len(self.gone) > 1 else ''} {', '.join(repr(n.name) for n in self.gone)} died "
+                    f"during the run and never acknowledged" if self.gone else "")
             self.say(f"WARNING: the simulator's readers of {', '.join(sorted(late))} did not acknowledge "
                      f"every message in time: the recording may lack messages on "
-                     f"{', '.join(sorted(late))} (a stalled or dead subscriber; see the simulator's log)")
+                     f"{', '.join(sorted(late))} (a stalled or dead subscriber{dead}; see the simulator's log "
+                     f"and the recording check below)")
 
     def check_recording(self, rates=None, topics=()):
         """Say whether the recorder's file holds every message the simulator published on
@@ -319,6 +326,8 @@ class Launcher:
         values = {"wait_for_command": False}
         if self.mode == "lockstep":
             values["lockstep_timeout"] = LOCKSTEP_TIMEOUT_WITHOUT_DRIVER
+        if self.mode != "realtime":
+            values["exit_ack_timeout"] = EXIT_ACK_TIMEOUT_WITHOUT_DRIVER
         refused = ros.set_parameters(f"{self.ns}/sim", values, 10.0, alive)
         if refused is None or refused:
             self.say(f"could not set {values} on {self.ns}/sim ({refused or 'no answer'}): stopping")
