@@ -146,4 +146,5 @@ def stream_report(reader, topic, rates=None):
     key = stream_key(topic)
     if rates is None or key is None or topic not in reader.topics:
         return None
-    return check_stamps(topic, key, reader.columns(topic)["stamp"], rates)
+    # only the header's stamp is decoded (a stream without a header: the log times)
+    return check_stamps(topic, key, reader.columns(topic, fields=["header.stamp"])["stamp"], rates)
