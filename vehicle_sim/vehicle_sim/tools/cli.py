@@ -84,6 +84,9 @@ def build_parser():
     p.add_argument("--on-driver-exit", choices=("stop", "safe"), default="stop",
                    help="when the driver dies: stop every node (default, exit 1), or keep simulating "
                         "and recording on the watchdog's safe command until the duration")
+    p.add_argument("--strict-recording", action="store_true",
+                   help="exit 4 when the run ended normally but its recording lacks messages the simulator "
+                        "published (without it: a warning, exit 0)")
     p.add_argument("--view", action="store_true",
                    help="live view in Rerun (vsim view): starts a viewer bound to 127.0.0.1 (see --view-port)")
     p.add_argument("--view-port", type=int, default=9876, help="port of the viewer --view starts (default 9876)")

@@ -11,7 +11,9 @@ the other nodes. Ctrl-C and SIGTERM are forwarded to every node; all are stopped
 
 Exit status: 0 when the run ended normally (duration reached, or stopped by Ctrl-C /
 SIGTERM with every node exiting cleanly); 1 when a node died or failed (the message
-names it and its exit code); 2 for usage and scenario errors.
+names it and its exit code); 2 for usage and scenario errors; 4 with ``--strict-recording``
+when the run ended normally but its recording lacks messages the simulator published
+(the check at the end: ``check_recording``; without the option it is a warning).
 
 A dead driver (``--on-driver-exit``): ``stop`` (the default) ends the run as any dead
 node does (exit 1). ``safe`` keeps the simulator and the recorder going: the watchdog
@@ -43,6 +45,9 @@ from ..config import scenario as S
 
 SIGNAMES = {getattr(signal, n): n for n in dir(signal) if n.startswith("SIG") and not n.startswith("SIG_")}
 
+
+#: exit status of a run that ended normally with an incomplete recording (--strict-recording)
+EXIT_INCOMPLETE_RECORDING = 4
 
 #: lockstep_timeout (wall s) once the driver is gone under --on-driver-exit safe: the
 #: periods advance with the command in force (the safe one after command_timeout)
@@ -199,8 +204,7 @@ class Launcher:
         message (ros/sim_loops.py: the exit wait), when there is a recorder (the nodes are
         stopped and their output read: stop_all)."""
         late = set((sim.summary or {}).get("unacknowledged_topics") or ())
-        rec = next((n for n in self.nodes if n.name == "recorder"), None)
-        if late and rec is not None:
+        if late and self._recorder() is not None:
             dead = (f"; node{'s' if len(self.gone) > 1 else ''} {', '.join(repr(n.name) for n in self.gone)} died "
                     f"during the run and never acknowledged" if self.gone else "")
             self.say(f"WARNING: the simulator's readers of {', '.join(sorted(late))} did not acknowledge "
@@ -213,20 +217,22 @@ class Launcher:
         each recorded state stream (vehicle_sim.sim.streams), and if not what is missing.
         ``rates``: the scenario's RunRates, for a file without the simulator's parameters
         (a recorder stopped before it had fetched them); ``topics``: the recorded ones (a
-        file without any message of a topic has no record of it either)."""
-        rec = next((n for n in self.nodes if n.name == "recorder"), None)
+        file without any message of a topic has no record of it either). Returns True
+        (complete), False (messages missing) or None (nothing to check, or the check
+        failed: said)."""
+        rec = self._recorder()
         path = rec.recorded if rec is not None else None
         if not path or not os.path.exists(path):
-            return
+            return None
         from .bag import stream_info
 
         try:
             d = stream_info(path, fallback=rates, topics=topics)
         except Exception as e:  # noqa: BLE001 - the run is over; report, do not fail on the check
             self.say(f"could not check the recording {path}: {type(e).__name__}: {e}")
-            return
+            return None
         if d["rates"] is None or not d["streams"]:
-            return
+            return None
         # the recorder was subscribed before the simulation started; unless the run was
         # stopped by a signal, it ran to its duration: each stream holds the whole run
         end = d["rates"]["duration"] if self._signal is None else None
@@ -237,11 +243,15 @@ class Launcher:
         if not problems:
             self.say(f"recording {path}: every message the simulator published on its {len(d['streams'])} "
                      f"state streams")
-            return
+            return True
         note = " (the file has no simulator parameters: the scenario's rates were used)" \
             if d["rates_from"] == "fallback" else ""
         self.say(f"WARNING: the recording {path} lacks messages the simulator published{note}: "
                  + "; ".join(problems))
+        return False
+
+    def _recorder(self):
+        return next((n for n in self.nodes if n.name == "recorder"), None)
 
     def supervise(self, main_node, ros=None, duration=None):
         """Wait until ``main_node`` (the simulator) exits or another node dies or a signal
@@ -529,8 +539,11 @@ def cmd_launch(args):
         code = L.supervise(sim, ros, duration)
         from ..sim.streams import RunRates
 
-        L.check_recording(RunRates(sc.physics_rate, sc.publish_rate, sc.control_rate, mode == "lockstep", duration),
-                          [_resolve_topic(ns, t) for t in topics] if with_recorder else ())
+        complete = L.check_recording(RunRates(sc.physics_rate, sc.publish_rate, sc.control_rate, mode == "lockstep",
+                                              duration), [_resolve_topic(ns, t) for t in topics] if with_recorder else ())
+        if code == 0 and complete is False and getattr(args, "strict_recording", False):
+            L.say(f"FAILED: the recording lacks messages (--strict-recording): exit code {EXIT_INCOMPLETE_RECORDING}")
+            return EXIT_INCOMPLETE_RECORDING
         return code
     finally:
         L.close()
