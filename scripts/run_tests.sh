@@ -28,7 +28,11 @@ fi
 # the exit code is the first part's failure, else the second's.
 workers=$(python -c 'import os; print(min(2, len(os.sched_getaffinity(0))))')
 xdist=()
-[ "$workers" -gt 1 ] && xdist=(-n "$workers")
+if [ "$workers" -gt 1 ]; then
+    xdist=(-n "$workers")
+    # on a cold cache each worker would compile the core (3 min of CPU): once, here
+    python -m vehicle_sim.tools.warm
+fi
 echo "== ROS-free tests (pytest -m 'not ros and not processes' ${xdist[*]})"
 rc1=0
 python -m pytest tests -m "not ros and not processes" "${xdist[@]}" -v -ra --timeout=300 || rc1=$?
