@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import sys
 import time
 
@@ -212,10 +213,17 @@ def lockstep_figures(duration, repeat, collect=True, log=print):
     # physics plus one bare round trip (no Python of the simulator's or the controller's own)
     physics_ms = 1e3 / (runs[0]["control_rate"] * best_phys)
     bound = physics_ms / (physics_ms + floor["median_ms"])
-    log(f"lockstep fraction of physics {fraction:.3f}; with nothing but the bare round trip beyond the physics "
+    # each lockstep run over the physics-only run just before it: on a VM whose speed drifts
+    # by a third within minutes (14.8 to 23 physics-only here in one session), the best of
+    # each can come from different states of the machine; the median pair is the steadier
+    paired = [r["real_time_factor"] / p[0] for r, p in zip(runs, phys)]
+    paired_median = statistics.median(paired)
+    log(f"lockstep fraction of physics {fraction:.3f} (run by run: median {paired_median:.3f}, "
+        f"{min(paired):.3f} to {max(paired):.3f}); with nothing but the bare round trip beyond the physics "
         f"({physics_ms:.3f} + {floor['median_ms']:.3f} ms) it would be {bound:.3f}")
     return {"lockstep_rtf": round(best, 3), "lockstep_fraction_of_physics": round(fraction, 3),
             "lockstep_physics_rtf": round(best_phys, 3),
+            "lockstep_fraction_paired_median": round(paired_median, 3),
             "lockstep_physics_share_in_node": round(max(shares), 3) if shares else None,
             "lockstep_runs": [round(r["real_time_factor"], 3) for r in runs],
             "lockstep_physics_runs": [round(p[0], 3) for p in phys],
