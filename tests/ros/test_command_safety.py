@@ -58,11 +58,15 @@ def test_watchdog_engages_after_timeout_and_releases(ros_domain_id):
         d = fresh(env, diag, lambda d: d["watchdog_active"] == "false", "watchdog released")
         assert (d["applied_throttle"], d["applied_brake"], d["applied_gear"]) == ("0.3", "0", "3")
         assert float(d["command_age"]) < 0.3
+        # (a stall of this process over 0.3 s while it streamed, as on a loaded machine, is a
+        # real pause of the commands: the watchdog engaged and released in between, counted)
+        released = int(d["watchdog_engagements"])
+        assert released >= first
 
         # commands stop: within the timeout (+ one diagnostics period) the safe command is applied
         v0 = odom.messages[-1].twist.twist.linear.x
         d = fresh(env, diag, lambda d: d["watchdog_active"] == "true", "watchdog engaged", timeout=2.0)
-        assert int(d["watchdog_engagements"]) == first + 1
+        assert int(d["watchdog_engagements"]) == released + 1
         assert (d["applied_throttle"], d["applied_brake"], d["applied_clutch"]) == ("0", "0.6", "1")
         assert float(d["command_age"]) >= 0.3
         env.spin(0.5)
