@@ -30,8 +30,9 @@ workers=$(python -c 'import os; print(min(2, len(os.sched_getaffinity(0))))')
 xdist=()
 if [ "$workers" -gt 1 ]; then
     xdist=(-n "$workers")
-    # on a cold cache each worker would compile the core (3 min of CPU): once, here
-    python -m vehicle_sim.tools.warm
+    # on a cold cache each worker would compile the core (3 min of CPU): once, here (if
+    # that fails, the tests say why)
+    python -m vehicle_sim.tools.warm || echo "warm-up failed (exit code $?): running the tests anyway"
 fi
 echo "== ROS-free tests (pytest -m 'not ros and not processes' ${xdist[*]})"
 rc1=0
