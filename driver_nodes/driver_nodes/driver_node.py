@@ -53,7 +53,7 @@ class DriverNode:
         if sc_path:
             from vehicle_sim.config import scenario as S
 
-            sc = S.load(sc_path)
+            sc = S.load(sc_path, solve_power_balance=False)     # (the driver never uses the initial speed)
             spec = sc.driver
             start = (sc.initial.x, sc.initial.y, sc.initial.yaw)
             control_rate = sc.control_rate

@@ -142,3 +142,25 @@ def test_vsim_check_reports_the_power_balance_and_fails_on_a_bad_file(tmp_path, 
     assert "from the power balance in gear 5 at throttle 0.9" in out
     assert cli.main(["check", good, bad]) == 2
     assert "FAIL" in capsys.readouterr().out
+
+
+def test_a_load_without_the_power_balance_leaves_only_the_initial_speed_unsolved():
+    """The driver node loads its scenario without solving the power balance (it never uses
+    the initial speed): everything else is the same, and the speed is NaN, not a number
+    that could pass for a solved one."""
+    import math
+
+    full = S.load("paper_turn_double_wishbone")
+    lean = S.load("paper_turn_double_wishbone", solve_power_balance=False)
+    assert math.isfinite(full.initial.speed) and full.initial.speed > 50.0
+    assert math.isnan(lean.initial.speed) and lean.initial.speed_from == {"throttle": 0.9, "gear": 5,
+                                                                          "solved": False}
+    for sc in (full, lean):
+        sc.initial.speed, sc.initial.speed_from = None, None
+    assert lean.initial == full.initial and lean.driver == full.driver
+    assert (lean.control_rate, lean.namespace, lean.duration) == (full.control_rate, full.namespace, full.duration)
+    assert type(lean.make_driver()) is type(full.make_driver())
+    # the request is still checked: a power balance needs a forward gear either way
+    with pytest.raises(S.ScenarioError, match=r"initial\.gear.*forward gear"):
+        S.from_dict({"vehicle": "paper_macpherson", "initial": {"gear": 0, "speed": {"power_balance": {"throttle": 0.9}}}},
+                    solve_power_balance=False)

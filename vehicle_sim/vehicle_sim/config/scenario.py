@@ -161,12 +161,15 @@ def resolve_scenario_path(value):
     return os.path.abspath(value)       # load() reports that it does not exist
 
 
-def load(path) -> Scenario:
-    """Load and validate a scenario file."""
+def load(path, solve_power_balance=True) -> Scenario:
+    """Load and validate a scenario file. ``solve_power_balance`` False: an initial speed
+    given by the power balance is left unsolved (NaN; ``initial.speed_from['solved']``
+    False), for a process that never uses it (the driver node: the solve builds the
+    vehicle model, 1.5-2 s of its start-up)."""
     from .files import read_yaml
 
     path = resolve_scenario_path(os.fspath(path))
-    return from_dict(read_yaml(path, "scenario file", ScenarioError), path)
+    return from_dict(read_yaml(path, "scenario file", ScenarioError), path, solve_power_balance)
 
 
 TOP_FIELDS = {"name", "description", "vehicle", "initial", "road", "driver", "duration", "mode",
@@ -174,8 +177,9 @@ TOP_FIELDS = {"name", "description", "vehicle", "initial", "road", "driver", "du
               "command_max_age", "safe_command", "record"}
 
 
-def from_dict(raw, path="<dict>") -> Scenario:
-    """Validate a scenario mapping (``path`` is used in messages and for relative paths)."""
+def from_dict(raw, path="<dict>", solve_power_balance=True) -> Scenario:
+    """Validate a scenario mapping (``path`` is used in messages and for relative paths;
+    ``solve_power_balance``: see ``load``)."""
     from . import road
 
     ck = Checker(path, error=ScenarioError)
@@ -197,8 +201,13 @@ def from_dict(raw, path="<dict>") -> Scenario:
     balance = _initial(sc, ck, raw)
     sc.road = dict(ck.mapping(raw.get("road"), "road", none_ok=True))
     road.check(ck, sc.road, "road", base_dir)
-    if balance is not None:
+    if balance is not None and solve_power_balance:
         _solve_power_balance(sc, balance, ck)
+    elif balance is not None:
+        if sc.initial.gear < 1:
+            ck.fail("initial.gear", sc.raw["initial"].get("gear", 0), "the power balance needs a forward gear")
+        sc.initial.speed = math.nan
+        sc.initial.speed_from = dict(balance, gear=sc.initial.gear, solved=False)
 
     drv = ck.get(raw, "driver", "", "mapping", default=None, none_ok=True)
     if drv is not None:
