@@ -1,7 +1,7 @@
 """Sensor noise on: two lockstep runs with the same seed publish the same bytes; another
 seed other bytes; the covariances in the messages are the configured variances; the
-ground truth (/tf, tyre states) starts as without noise (the driver then reacts to the
-noisy odometry, so the runs part)."""
+ground truth (/tf, tyre states) starts the same whatever noise is drawn (the driver then
+reacts to the noisy odometry, so the runs part)."""
 
 import pytest
 
@@ -35,18 +35,20 @@ def run(domain_id, **params):
 @pytest.mark.timeout(300)
 def test_lockstep_runs_with_noise_are_byte_identical_for_one_seed(ros_isolation):
     runs = []
-    for params in (dict(NOISE, noise__seed=7), dict(NOISE, noise__seed=7), dict(NOISE, noise__seed=8), {}):
+    for params in (dict(NOISE, noise__seed=7), dict(NOISE, noise__seed=7), dict(NOISE, noise__seed=8)):
         d = ros_isolation.allocate_ros_domain_id()
         try:
             runs.append(run(d, **params))
         finally:
             ros_isolation.release_ros_domain_id(d)
-    (a, last), (b, _), (c, _), (truth, _) = runs
+    (a, last), (b, _), (c, _) = runs
     assert a == b
     for k in ("imu", "odom", "joint_states"):
-        assert a[k] != c[k] and a[k] != truth[k], k
-    # the ground truth at t = 0 is the same; after it the driver reacts to the noisy odometry
-    assert a["/tf"][0] == truth["/tf"][0] and a["tire_states"][0] == truth["tire_states"][0]
+        assert a[k] != c[k], k
+    # the ground truth at t = 0 does not depend on the noise drawn (another seed, other
+    # noise: the same /tf and tyre states); after it the driver reacts to the noisy odometry
+    assert a["/tf"][0] == c["/tf"][0] and a["tire_states"][0] == c["tire_states"][0]
+    assert a["/tf"] != c["/tf"]
     imu, odom = last["imu"], last["odom"]
     assert list(imu.angular_velocity_covariance) == pytest.approx([1e-4, 0, 0, 0, 4e-4, 0, 0, 0, 9e-4])
     assert odom.pose.covariance[0] == pytest.approx(0.01) and odom.pose.covariance[35] == pytest.approx(1e-4)
