@@ -569,18 +569,19 @@ def _recorder_child(launch_pid):
     return None
 
 
-def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0):
+def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0, extra=()):
     """`vsim launch --strict-recording` of a lockstep run recording odom, imu, /tf and
     /clock, its recorder stopped (SIGSTOP: a process the scheduler starves) for ``stall_s``
-    wall s from the start of the simulation (None: until the simulator has exited); (exit
-    code, output, the simulator's summary, BagReader)."""
+    wall s from the start of the simulation (None: until the simulator has exited);
+    ``extra``: more arguments of vsim launch; (exit code, output, the simulator's summary,
+    BagReader)."""
     sc = tmp_path / "stall.yaml"
     sc.write_text("name: stall\nvehicle: paper_double_wishbone\ninitial: {speed: 16.7, gear: 3}\n"
                   "driver: {type: double_lane_change, speed: 16.7, gear: 3, offset: 3.5}\n"
                   f"duration: {duration}\nmode: lockstep\nrecord: {{topics: [odom, imu, /tf, /clock]}}\n")
     out = tmp_path / "stall.mcap"
     p = subprocess.Popen([sys.executable, "-m", "vehicle_sim.cli", "launch", str(sc), "--output", str(out),
-                          "--strict-recording"],
+                          "--strict-recording", *extra],
                          env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines, running, ended = [], threading.Event(), threading.Event()
 
@@ -642,16 +643,18 @@ def test_a_recorder_starved_for_seconds_in_lockstep_loses_nothing(ros_env, tmp_p
 def test_a_recorder_stopped_past_the_end_is_reported_and_the_simulator_exits(ros_env, tmp_path):
     """A reader that has not acknowledged the last messages when the run ends (here a
     recorder stopped until the simulator is gone) holds the simulator's exit for
-    EXIT_ACK_TIMEOUT s at most; the simulator names the topics in its summary
+    ``exit_ack_timeout`` s at most (2 s here, given to vsim launch; automatic: 10 s in
+    lockstep); the simulator names the topics in its summary
     (``unacknowledged_topics``) and its log, and the launcher warns that the recording
     may lack messages on them; with --strict-recording its exit status says so (4)."""
     _need_launcher()
-    code, log, summary, r = _launch_with_stalled_recorder(ros_env, tmp_path, None, duration=5.0)
+    code, log, summary, r = _launch_with_stalled_recorder(ros_env, tmp_path, None, duration=5.0,
+                                                          extra=("-p", "exit_ack_timeout:=2.0"))
     assert code == 4, log               # --strict-recording: the run ended normally, its file lacks messages
     assert "FAILED: the recording lacks messages (--strict-recording): exit code 4" in log, log
     assert summary["sim_time"] == pytest.approx(5.0), log
     assert "/vehicle/odom" in summary["unacknowledged_topics"], summary
-    assert "had not acknowledged the last messages within 10 s" in log, log
+    assert "had not acknowledged the last messages within 2 s" in log, log
     assert "the recording may lack messages on" in log, log
     # and the file, checked by the launcher, lacks them indeed: the end of the run, or all
     # of it (under two CPU hogs the recorder was stopped before it took a message)
