@@ -201,13 +201,8 @@ def from_dict(raw, path="<dict>", solve_power_balance=True) -> Scenario:
     balance = _initial(sc, ck, raw)
     sc.road = dict(ck.mapping(raw.get("road"), "road", none_ok=True))
     road.check(ck, sc.road, "road", base_dir)
-    if balance is not None and solve_power_balance:
-        _solve_power_balance(sc, balance, ck)
-    elif balance is not None:
-        if sc.initial.gear < 1:
-            ck.fail("initial.gear", sc.raw["initial"].get("gear", 0), "the power balance needs a forward gear")
-        sc.initial.speed = math.nan
-        sc.initial.speed_from = dict(balance, gear=sc.initial.gear, solved=False)
+    if balance is not None:
+        _solve_power_balance(sc, balance, ck, solve_power_balance)
 
     drv = ck.get(raw, "driver", "", "mapping", default=None, none_ok=True)
     if drv is not None:
@@ -304,12 +299,17 @@ def power_balance(sc, gear, throttle):
     return straight_line_speed(model, gear, throttle, x=sc.initial.x, y=sc.initial.y)
 
 
-def _solve_power_balance(sc, balance, ck):
-    """initial.speed from the power balance of steady straight-line driving."""
+def _solve_power_balance(sc, balance, ck, solve=True):
+    """initial.speed from the power balance of steady straight-line driving (``solve``
+    False: the request checked, the speed left NaN; see ``load``)."""
     from ..core.model import ModelError
 
     if sc.initial.gear < 1:
         ck.fail("initial.gear", sc.raw["initial"].get("gear", 0), "the power balance needs a forward gear")
+    if not solve:
+        sc.initial.speed = math.nan
+        sc.initial.speed_from = dict(balance, gear=sc.initial.gear, solved=False)
+        return
     try:
         r = power_balance(sc, sc.initial.gear, balance["throttle"])
     except ScenarioError:
