@@ -19,3 +19,10 @@ def test_wall_time_limits_take_a_number_at_least_zero(name):
 def test_exit_ack_timeout_is_automatic_by_default():
     default, doc = PARAMETERS["exit_ack_timeout"]
     assert default == 0.0 and "0 = automatic" in doc
+
+
+@pytest.mark.parametrize("value", [0.0, -2.0])
+def test_a_real_time_factor_set_at_run_time_must_be_positive(value):
+    """(This check sat below a return and never ran: the realtime loop divides by it.)"""
+    assert check_update([P(name="real_time_factor", value=value)]) == "real_time_factor must be > 0"
+    assert check_update([P(name="real_time_factor", value=2.0)]) is None

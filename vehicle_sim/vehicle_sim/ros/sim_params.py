@@ -297,9 +297,9 @@ def check_update(params):
                 return "command_timeout must be > 0"
             if prm.name == "command_max_age" and not v >= 0:
                 return "command_max_age must be >= 0"
+            if prm.name == "real_time_factor" and not v > 0:
+                return "real_time_factor must be > 0"
         if prm.name in ("lockstep_timeout", "exit_ack_timeout") and (
                 isinstance(prm.value, bool) or not isinstance(prm.value, (int, float)) or not prm.value >= 0):
             return f"'{prm.name}' = {prm.value!r}: expected a number >= 0"
-            if prm.name == "real_time_factor" and not v > 0:
-                return "real_time_factor must be > 0"
     return None
