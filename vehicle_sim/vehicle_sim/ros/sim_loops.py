@@ -162,7 +162,7 @@ class PacingLoops:
         final states."""
         if not self.context.ok():
             return
-        timeout = float(getattr(self, "p", {}).get("exit_ack_timeout") or 0.0) or (
+        timeout = float(self.p.get("exit_ack_timeout") or 0.0) or (
             EXIT_ACK_TIMEOUT_REALTIME if self.mode == "realtime" else EXIT_ACK_TIMEOUT)
         late = self._await_acks(timeout)
         if late:
