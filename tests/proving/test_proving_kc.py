@@ -8,9 +8,13 @@ reference), caster and kingpin inclination from the steering axis (lower ball jo
 upper ball joint or strut top mount), scrub radius, and the kinematic roll-centre height
 from the two contact points' front-view velocities.
 
+The compliance part against the vehicle file's own K&C coefficients (the rig turns the
+wheels as the simulated car does and reads their toe and camber).
+
 Tolerances: angles 0.01 deg, gradients 2e-4 deg/mm (the rig's central difference spans
 +-5 mm), lengths 0.1 mm, roll-centre height 0.5 mm.
 """
+import copy
 import importlib.util
 import math
 from pathlib import Path
@@ -18,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from vehicle_sim.config import vehicle as C
+from vehicle_sim.config.steering import rigid_variant
 from vehicle_sim.config.vehicle import reference_vehicle
 from vehicle_sim.core import kinematics as kin
 from vehicle_sim.proving import kc, suspension
@@ -121,11 +127,64 @@ def test_roll_centre_height_is_where_the_contact_points_instant_centre_lines_mee
     assert res.value(f"roll_centre_height_{axle}") == pytest.approx(1e3 * (z_rc - cl[2]), abs=0.5)
 
 
-def test_the_steering_ratio_of_the_rig_is_the_cars_16_to_1_and_compliance_is_not_modelled(rig):
+def test_the_steering_ratio_of_the_rig_is_the_cars_16_to_1(rig):
     v, res, _ = rig
     assert res.value("steering_ratio") == pytest.approx(16.0, rel=0.01)
-    for name in ("compliance_steer_lateral", "compliance_camber_lateral", "compliance_steer_aligning"):
-        assert res.value(name) is None and "not modelled" in res.metrics[name].note
+
+
+# compliance metric -> the vehicle file's key (K&C terms, deg/kN or deg/(kN m))
+FILE_KEYS = {"compliance_steer_lateral": "toe_per_lateral_force",
+             "compliance_camber_lateral": "camber_per_lateral_force",
+             "compliance_steer_longitudinal": "toe_per_longitudinal_force",
+             "compliance_camber_longitudinal": "camber_per_longitudinal_force",
+             "compliance_steer_aligning": "toe_per_aligning_moment",
+             "compliance_camber_aligning": "camber_per_aligning_moment"}
+
+
+def _assert_rig_compliance_is_the_files(res, raw):
+    """Every corner's six compliance figures equal the coefficients its axle's file section
+    gives in K&C terms (absent: 0), on both sides: the rig reads the wheel the simulated car
+    turns, so this checks the right corner's mirror signs, the compliance rotation and the
+    outputs' toe and camber conventions together. 1e-9 deg/kN: the rotation is exact (it
+    turns the wheel about body z and about its horizontal heading)."""
+    for axle, corners in (("front", ("FL", "FR")), ("rear", ("RL", "RR"))):
+        section = raw[axle].get("compliance") or {}
+        assert section.get("units", "deg_per_kN") == "deg_per_kN"
+        for metric, key in FILE_KEYS.items():
+            for c in corners:
+                got = res.value(f"{metric}_{c}")
+                assert got == pytest.approx(section.get(key, 0.0), abs=1e-9), (metric, c)
+
+
+def test_the_rigs_compliance_is_the_reference_cars_own(rig):
+    v, res, _ = rig
+    _assert_rig_compliance_is_the_files(res, v.raw)
+    assert res.value("compliance_steer_lateral_FL") == pytest.approx(-0.30, abs=1e-9)    # nonzero: measured
+
+
+def test_the_rig_measures_every_compliance_coefficient_with_its_sign_on_both_sides():
+    """Six different nonzero coefficients per axle, front and rear unlike each other: each
+    shows up in its own metric only, with the file's sign on the left and on the right."""
+    d = copy.deepcopy(reference_vehicle("paper_double_wishbone").raw)
+    d["front"]["compliance"] = {"units": "deg_per_kN", "toe_per_lateral_force": -0.21,
+                                "camber_per_lateral_force": 0.17, "toe_per_longitudinal_force": 0.11,
+                                "camber_per_longitudinal_force": -0.07, "toe_per_aligning_moment": 0.9,
+                                "camber_per_aligning_moment": 0.3}
+    d["rear"]["compliance"] = {"units": "deg_per_kN", "toe_per_lateral_force": 0.13,
+                               "camber_per_lateral_force": 0.05, "toe_per_longitudinal_force": -0.04,
+                               "camber_per_longitudinal_force": 0.02, "toe_per_aligning_moment": -0.6,
+                               "camber_per_aligning_moment": -0.1}
+    v = C.vehicle_from_dict(d, "<every compliance coefficient>")
+    res = kc(v, travel=0.01, roll_deg=0.5, swa_max_deg=20.0)
+    _assert_rig_compliance_is_the_files(res, d)
+
+
+def test_a_car_with_rigid_bushings_has_zero_compliance():
+    v = C.vehicle_from_dict(rigid_variant(reference_vehicle("paper_macpherson").raw), "<rigid>")
+    res = kc(v, travel=0.01, roll_deg=0.5, swa_max_deg=20.0)
+    for metric in FILE_KEYS:
+        for c in ("FL", "FR", "RL", "RR"):
+            assert res.value(f"{metric}_{c}") == 0.0
 
 
 def test_wheel_rate_of_the_rig_is_spring_rate_times_motion_ratio_squared(rig):

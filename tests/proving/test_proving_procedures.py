@@ -144,8 +144,8 @@ def test_vsim_test_writes_report_figures_csv_and_json_with_units(tmp_path, capsy
     saved = json.loads(stem.with_suffix(".json").read_text())
     assert saved == data
     assert data["metrics"]["camber_gain_FL"]["unit"] == "deg/mm"
-    assert data["metrics"]["compliance_steer_lateral"]["value"] is None
-    assert "not modelled" in data["metrics"]["compliance_steer_lateral"]["note"]
+    assert data["metrics"]["compliance_steer_lateral_FL"]["unit"] == "deg/kN"
+    assert data["metrics"]["compliance_steer_lateral_FL"]["value"] == pytest.approx(-0.30, abs=1e-9)
     pngs = sorted(tmp_path.glob("*.png"))
     assert pngs and all(p.stat().st_size > 1000 for p in pngs)
     md = stem.with_suffix(".md").read_text()

@@ -18,7 +18,7 @@ _REGISTRY = {
     "fmvss126": ("sine_with_dwell", "FMVSS 126 sine with dwell (slowly increasing steer, amplitude series, pass/fail)"),
     "iso3888_2": ("lanechange", "ISO 3888-2 severe lane change: highest entry speed without a cone hit"),
     "braking": ("stopping", "straight-line stopping from 100 km/h with and without lock; braking in a turn"),
-    "kc": ("kc_rig", "kinematics and compliance rig: bump, roll and rack sweeps, gradients per corner"),
+    "kc": ("kc_rig", "kinematics and compliance rig: bump, roll and rack sweeps, gradients and compliance per corner"),
     "performance": ("acceleration", "0-100 km/h, top speed, in-gear acceleration"),
 }
 _OTHER = {"Result": "result", "Metric": "result"}

@@ -6,9 +6,9 @@ reads ``result.value("understeer_gradient_deg_per_g")`` directly. Figures are
 declarative (:class:`Figure` of :class:`Panel` of :class:`Series`) so that a procedure
 never imports matplotlib and a sweep that wants no plots pays nothing for them.
 
-A metric the model cannot provide yet (a steering-wheel torque without a steering
-system, a compliance without a compliance model) has ``value None`` and a ``note``
-saying so: the JSON then holds ``null`` and the reason, never a made-up number.
+A metric the model cannot provide for a run (a steering-wheel torque gradient when
+the outputs have no steering-wheel torque) has ``value None`` and a ``note`` saying
+so: the JSON then holds ``null`` and the reason, never a made-up number.
 """
 from __future__ import annotations
 
