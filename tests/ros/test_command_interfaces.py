@@ -137,8 +137,12 @@ def test_unstamped_twist_at_depth_1_in_realtime_follows_the_speed_profile_and_th
         clock = env.subscribe("/clock", "rosgraph_msgs/msg/Clock")
         odom = env.subscribe(f"{NS}/odom", "nav_msgs/msg/Odometry", raw=True)
         pub = env.node.create_publisher(Twist, f"{NS}/cmd_vel", 1)       # as third-party stacks do
+        # the watchdog's timeout is 2 s of simulation time (1 s of wall time), not 0.5 s: this
+        # test is the controller, in the same process as its collectors, and once went
+        # silent for 0.25 s of wall time on a machine with two CPU hogs and a build running
+        # (the watchdog itself: test_command_safety.py)
         sim = env.sim(vehicle=car, mode="realtime", command_interface="twist", duration=END, wait_for_command=True,
-                      real_time_factor=2.0)
+                      real_time_factor=2.0, command_timeout=2.0)
         env.wait_for_publishers(clock, odom, timeout=60)
         env.wait_for_subscribers(pub, timeout=60)
         sent = {"bad": 0}
