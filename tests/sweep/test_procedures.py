@@ -1,5 +1,5 @@
-"""Procedures plug in as metrics of a scenario sweep and as a sweep's base (by
-file.py:function here; by name once vehicle_sim.proving provides them)."""
+"""Procedures plug in as metrics of a scenario sweep and as a sweep's base, by
+file.py:function and by their name in vehicle_sim.proving."""
 import os
 
 import pyarrow.parquet as pq
@@ -44,6 +44,25 @@ def test_a_procedure_base_is_called_with_the_variant_vehicle_and_params(tmp_path
     rows = pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist()
     assert rows[0]["L"] == pytest.approx(1.176 + 1.274) and rows[1]["L"] == pytest.approx(1.3 + 1.274)
     assert rows[1]["W"] == pytest.approx(0.5 * rows[0]["W"])
+
+
+def test_a_proving_ground_procedure_named_as_the_base_runs_on_each_variant(tmp_path):
+    """By name, as docs/sweeps.md shows (it once returned the registry's (callable,
+    description) pair, and every run failed); the K&C rig's compliance follows the
+    varied coefficient."""
+    raw = {"base": {"procedure": "kc", "vehicle": "paper_double_wishbone",
+                    "params": {"travel": 0.01, "roll_deg": 0.5, "swa_max_deg": 20.0}},
+           "design": {"method": "grid"},
+           "parameters": {"vehicle.front.compliance.toe_per_lateral_force": [-0.3, -0.1]},
+           "metrics": {"toe_fl": {"value": "compliance_steer_lateral_FL"},
+                       "toe_fr": {"value": "compliance_steer_lateral_FR"}}}
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(raw))
+    assert main([str(tmp_path / "s.yaml"), "--workers", "0", "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    rows = pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist()
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    for r in rows:
+        k = r["vehicle.front.compliance.toe_per_lateral_force"]
+        assert r["toe_fl"] == pytest.approx(k, abs=1e-9) and r["toe_fr"] == pytest.approx(k, abs=1e-9)
 
 
 def test_an_unknown_procedure_is_a_sweep_file_error_before_any_run(tmp_path):

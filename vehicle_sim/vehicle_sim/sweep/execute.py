@@ -260,7 +260,7 @@ def procedure(name):
                           f"give module:function or file.py:function") from None
     table = getattr(proving, "PROCEDURES", None)
     if isinstance(table, dict) and name in table:
-        return table[name]
+        return table[name][0]              # (callable, description)
     fn = getattr(proving, name, None)
     if callable(fn):
         return fn

@@ -26,7 +26,7 @@
     metrics:                           # name -> statistic of a channel, or a procedure value
       peak_ay: {channel: lateral_acceleration, stat: max, abs: true, after: 2.0}
     series: {channels: [t, yaw_rate], every: 1}   # optional per-run time series
-    timeout: 60                        # s of wall time per run
+    timeout: 60                        # s of wall time per run (default 300)
     retries: 2                         # re-runs of a run whose worker died
 
 Every error (:class:`SweepError`) names the file, the field and the value, like the
