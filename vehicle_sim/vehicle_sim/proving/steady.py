@@ -220,12 +220,13 @@ def _gradients(res, vehicle, col, fit_range, suffix, method):
     parts = {}
     for part in ("tyres", "kinematics", "compliance"):
         parts[part] = fit_line(ay, col[part], lo, hi)[0] * per_g
-    # at one instant, the simulated wheels steer as the linkage does: no compliance model
-    # (the means over the averaging window differ slightly: the linkage is not linear)
+    # at one instant, the simulated wheels steer as the linkage does: rigid bushings, no
+    # compliance steer to split off (the means over the averaging window differ slightly:
+    # the linkage is not linear)
     if np.max(col["compliance_steer"], initial=0.0) < 1e-9:
         res.not_modelled(f"understeer_gradient_compliance_deg_per_g{suffix}", "deg/g",
                          "understeer from compliance steer",
-                         "the simulated road-wheel angles equal the kinematic ones (no compliance model)")
+                         "the simulated road-wheel angles equal the kinematic ones (the car's bushings are rigid)")
         parts["compliance"] = 0.0
     else:
         res.add(f"understeer_gradient_compliance_deg_per_g{suffix}", parts["compliance"], "deg/g",
