@@ -161,6 +161,24 @@ def test_vsim_test_names_a_bad_parameter_and_a_bad_procedure(tmp_path, capsys):
     assert "nonesuch" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("procedure, item, says", [
+    ("kc", "travel=abc", "-p travel=abc: a number is needed (default 0.08)"),
+    ("iso4138", "radius=abc", "-p radius=abc: a number is needed (default 100.0)"),
+    ("iso4138", "ay_levels=[1, x]", "-p ay_levels=[1, x]: a list of numbers"),
+    ("iso4138", "method=3", "-p method=3: a text is needed"),
+    ("kc", "travel=-1", "travel = -1: must be > 0 (with travel=-1)"),
+    ("kc", "travel_step=0.5", "travel_step = 0.5: must not exceed travel = 0.08"),
+])
+def test_vsim_test_names_a_parameter_of_the_wrong_kind_or_range_and_its_value(tmp_path, capsys, procedure, item,
+                                                                              says):
+    """A clear line with exit 2, no traceback (a text where a number belongs once reached
+    the procedure's arithmetic as a TypeError)."""
+    assert cli.main(["test", procedure, "paper_macpherson", "--out", str(tmp_path), "--quiet", "-p", item]) == 2
+    err = capsys.readouterr().err
+    assert says in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())
+
+
 def test_vsim_test_refuses_a_controller_where_the_input_is_prescribed(capsys):
     """Before any ROS process starts: a controller cannot drive an open-loop procedure,
     and the K&C rig drives no car at all."""

@@ -9,7 +9,7 @@ its commands through the ROS graph (same results as in process). ``--controller 
 user's controller node (the command line CMD, started in the same isolated ROS domain;
 ``external``: already running in the domain of ROS_DOMAIN_ID) drives the procedures whose
 driver follows a path at a speed (iso4138, iso3888_2), given each period's task on
-/proving/task (vehicle_sim.ros.proving_backend, docs/proving_ground.md).
+/proving/task (vehicle_sim.ros.proving_backend, README.md, "Proving ground").
 
 Parameters are the procedure's keyword arguments; values are read as YAML scalars or
 lists (``-p radius=80``, ``-p ay_levels=[1,2,3]``, ``-p method=constant_speed``).
@@ -39,8 +39,35 @@ def parse_params(items, fn):
         if key not in allowed:
             raise ValueError(f"-p {key}: not a parameter of this procedure (parameters: {', '.join(allowed)})")
         v = yaml.safe_load(val)
+        _check_type(key, val, v, sig.parameters[key].default)
         out[key] = tuple(v) if isinstance(v, list) else v
     return out
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _check_type(key, text, value, default):
+    """A ValueError naming the parameter and the value when ``value`` is not of the kind
+    of the parameter's default (a number, a flag, a text, a list of numbers); a default
+    of None takes anything."""
+    if default is None or default is inspect.Parameter.empty:
+        return
+    if isinstance(default, bool):
+        ok, kind = isinstance(value, bool), "true or false"
+    elif _is_number(default):
+        ok, kind = _is_number(value), "a number"
+    elif isinstance(default, str):
+        ok, kind = isinstance(value, str), "a text"
+    elif isinstance(default, (tuple, list)):
+        ok = isinstance(value, list) and all(_is_number(x) for x in value) if all(
+            _is_number(x) for x in default) else isinstance(value, list)
+        kind = "a list of numbers, e.g. [1, 2]" if all(_is_number(x) for x in default) else "a list"
+    else:
+        return
+    if not ok:
+        raise ValueError(f"-p {key}={text}: {kind} is needed (default {default!r})")
 
 
 class Bar:
@@ -90,7 +117,8 @@ def main(args):
         vehicle = args.vehicle if backend is None else backend.vehicle
         result = fn(vehicle, progress=None if args.quiet else bar, **params, **kw)
     except (ValueError, FileNotFoundError) as e:
-        print(f"\nvsim test: {e}", file=sys.stderr)
+        given = f" (with {', '.join(args.param)})" if args.param else ""
+        print(f"\nvsim test {args.procedure}: {e}{given}", file=sys.stderr)
         return 2
     except RuntimeError as e:              # the ROS graph did not answer (ProvingGraphError)
         print(f"\nvsim test: {e}", file=sys.stderr)

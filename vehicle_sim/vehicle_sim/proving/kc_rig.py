@@ -102,9 +102,15 @@ def kc(vehicle, *, travel=0.08, travel_step=0.005, roll_deg=3.0, roll_step_deg=0
        swa_step_deg=10.0, progress=None) -> Result:
     """K&C rig. ``travel`` (m) and ``roll_deg`` bound the bump and roll sweeps,
     ``swa_max_deg`` the steering sweep (steering-wheel angle)."""
-    v = resolve_vehicle(vehicle)
     params = {"travel": travel, "travel_step": travel_step, "roll_deg": roll_deg, "roll_step_deg": roll_step_deg,
               "swa_max_deg": swa_max_deg, "swa_step_deg": swa_step_deg}
+    for name, value in params.items():
+        if not value > 0.0:
+            raise ValueError(f"{name} = {value!r}: must be > 0")
+    for span, step in (("travel", "travel_step"), ("roll_deg", "roll_step_deg"), ("swa_max_deg", "swa_step_deg")):
+        if params[step] > params[span]:
+            raise ValueError(f"{step} = {params[step]!r}: must not exceed {span} = {params[span]!r}")
+    v = resolve_vehicle(vehicle)
     res = Result("kc", v.name, params)
     prog = Progress(progress, 8.0)
     radius = K.loaded_radii(v)
