@@ -88,3 +88,16 @@ def test_a_missing_file_is_a_fail_line_not_a_traceback(tmp_path):
     code, out, err = _vsim_check(tmp_path / "nothing.tir", tmp_path / "nothing.yaml")
     assert code == 2 and "Traceback" not in out + err
     assert [line[:4] for line in out.splitlines()] == ["FAIL", "FAIL"]
+
+
+def test_a_tyre_file_with_a_value_out_of_range_fails_naming_the_file_and_the_value(tmp_path):
+    from vehicle_sim.config.drive import DEFAULT_TIR
+
+    text = open(DEFAULT_TIR).read()
+    bad = tmp_path / "bad.tir"
+    lines = [("FNOMIN = -4000" if line.split("=")[0].strip() == "FNOMIN" else line) for line in text.splitlines()]
+    assert lines != text.splitlines()
+    bad.write_text("\n".join(lines) + "\n")
+    code, out, err = _vsim_check(bad)
+    assert code == 2 and "Traceback" not in out + err
+    assert out.startswith(f"FAIL {bad}: FNOMIN must be > 0, got -4000.0")

@@ -63,7 +63,11 @@ def check_file(path):
     if kind == "tire":
         from ..core.tires import magic_formula as mf
 
-        p = mf.pack(mf.read_tir(path))
+        params = mf.read_tir(path)              # its errors name the file and the line
+        try:
+            p = mf.pack(params)
+        except ValueError as e:                 # a value out of its range: name the file too
+            raise ConfigError(f"{path}: {e}") from None
         return [f"{path}: tyre parameter file, {len(p)} MF parameters"]
     if kind == "grid":
         from ..config import road

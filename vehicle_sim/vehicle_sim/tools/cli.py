@@ -57,6 +57,7 @@ def build_parser():
         p.add_argument("-p", "--param", action="append", metavar="NAME:=VALUE",
                        help="simulator parameter (repeatable), e.g. -p publish_rate:=200")
         p.add_argument("--params-file", help="ROS parameter YAML file for the simulator")
+        p.set_defaults(ros_params=True)         # -p / --driver-param are ROS overrides (checked in main)
         p.add_argument("--isolated", action="store_true",
                        help="own free ROS domain, localhost discovery, UDPv4 (for scripts and CI)")
         p.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for all nodes")
@@ -153,6 +154,14 @@ def main(argv=None):
             return 2
         return m.main(prefix + argv[1:])
     args = build_parser().parse_args(argv)
+    ros = getattr(args, "ros_params", False)
+    for opt, items in (("-p", getattr(args, "param", None)), ("--driver-param", getattr(args, "driver_param", None))):
+        for it in (items or ()) if ros else ():
+            name, sep, _ = it.partition(":=")
+            if not sep or not name:
+                print(f"vsim {args.command}: {opt} {it!r}: expected NAME:=VALUE (ROS's form, e.g. "
+                      f"publish_rate:=200)", file=sys.stderr)
+                return 2
     return args.func(args)
 
 

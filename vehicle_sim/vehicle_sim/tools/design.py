@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 import numpy as np
 
 from ..config import vehicle as C
+from ..config.schema import ConfigError
 from ..core import kinematics as kin
 from ..core import state as S
 from ..core import vehicle as vp
@@ -59,11 +61,16 @@ def main(argv=None):
     from ..core.equilibrium import static_equilibrium
     from ..core.model import VehicleModel
     for f in args.files:
-        v = C.load_vehicle(f)
+        try:
+            v = C.load_vehicle(f)
+        except ConfigError as e:
+            print(f"design: {e}", file=sys.stderr)
+            return 2
         m = VehicleModel(v)
         x = static_equilibrium(m)
         print(report(v, x, m.aux(x)))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -34,6 +34,11 @@ def cmd_launch_fleet(args):
     except S.ScenarioError as e:
         print(f"vsim: {e}", file=sys.stderr)
         return 2
+    if getattr(args, "output", None) and not args.no_record:
+        print(f"vsim launch: --output {args.output}: {fl.name} has {len(fl.members)} vehicles, and recording is "
+              f"per vehicle: run vsim record beside the fleet (its topics under {fl.members[0].namespace}, ...)",
+              file=sys.stderr)
+        return 2
     L = Launcher(args)
     L.setup_domain()
     L.install_signals()
