@@ -208,9 +208,9 @@ class SimNode(PacingLoops):
         self.Command, self.CommandError = Command, CommandError
         vehicle = self.p["vehicle"]
         try:
-            path = scenario_mod.resolve_vehicle(vehicle, os.getcwd(), "parameter 'vehicle'")
-        except scenario_mod.ScenarioError as e:
-            raise ConfigurationError(str(e)) from None
+            path = scenario_mod.resolve_vehicle(vehicle, os.getcwd(), "vehicle")
+        except scenario_mod.ScenarioError as e:          # the parameters' error form (sim_params.py)
+            raise ConfigurationError(f"parameter 'vehicle' = {vehicle!r}: {getattr(e, 'why', e)}") from None
         dt = int(round(NS_PER_S / self.cfg.physics_rate)) / NS_PER_S
         from ..core.model import ModelError
 
