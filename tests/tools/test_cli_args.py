@@ -11,8 +11,10 @@ from vehicle_sim.tools import cli
     (["sim", "-p", "publish_rate=200"], "vsim sim: -p 'publish_rate=200': expected NAME:=VALUE"),
     (["launch", "step_steer", "-p", ":=3"], "vsim launch: -p ':=3': expected NAME:=VALUE"),
     (["launch", "step_steer", "--driver-param", "gain"], "vsim launch: --driver-param 'gain': expected NAME:=VALUE"),
+    (["launch", "step_steer", "--duration", "-1"], "vsim launch: --duration -1: must be >= 0"),
+    (["sim", "--duration", "nan"], "vsim sim: --duration nan: must be >= 0"),
 ])
-def test_a_ros_override_without_name_and_colon_equals_is_refused_before_any_node_starts(argv, says, capsys):
+def test_a_bad_ros_override_or_duration_is_refused_before_any_node_starts(argv, says, capsys):
     assert cli.main(argv) == 2
     captured = capsys.readouterr()
     assert says in captured.err and "Traceback" not in captured.err

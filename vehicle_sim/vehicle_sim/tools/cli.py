@@ -18,6 +18,7 @@ The launcher (launch, sim, driver) is vehicle_sim.tools.launcher.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 
@@ -155,6 +156,11 @@ def main(argv=None):
         return m.main(prefix + argv[1:])
     args = build_parser().parse_args(argv)
     ros = getattr(args, "ros_params", False)
+    d = getattr(args, "duration", None)
+    if ros and d is not None and not (math.isfinite(d) and d >= 0.0):
+        print(f"vsim {args.command}: --duration {d:g}: must be >= 0 (s of simulation time; 0 = until stopped)",
+              file=sys.stderr)
+        return 2
     for opt, items in (("-p", getattr(args, "param", None)), ("--driver-param", getattr(args, "driver_param", None))):
         for it in (items or ()) if ros else ():
             name, sep, _ = it.partition(":=")
