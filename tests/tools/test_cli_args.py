@@ -1,6 +1,7 @@
 """Command-line inputs refused with one clear line before anything runs: vsim's ROS
 parameter overrides are NAME:=VALUE (a NAME=VALUE, the form `vsim test -p` takes,
-reached rclpy as a traceback), a fleet records per vehicle, the design report names a
+reached rclpy as a traceback) naming a parameter the simulator declares (a misspelt one
+was ignored, as ROS does), a fleet records per vehicle, the design report names a
 file it cannot read."""
 import pytest
 
@@ -13,6 +14,9 @@ from vehicle_sim.tools import cli
     (["launch", "step_steer", "--driver-param", "gain"], "vsim launch: --driver-param 'gain': expected NAME:=VALUE"),
     (["launch", "step_steer", "--duration", "-1"], "vsim launch: --duration -1: must be >= 0"),
     (["sim", "--duration", "nan"], "vsim sim: --duration nan: must be >= 0"),
+    (["sim", "-p", "publsh_rate:=200"],
+     "vsim sim: -p 'publsh_rate:=200': the simulator has no parameter 'publsh_rate' (did you mean 'publish_rate'?)"),
+    (["launch", "step_steer", "-p", "qwertz:=1"], "vsim launch: -p 'qwertz:=1': the simulator has no parameter"),
 ])
 def test_a_bad_ros_override_or_duration_is_refused_before_any_node_starts(argv, says, capsys):
     assert cli.main(argv) == 2
@@ -36,3 +40,12 @@ def test_the_design_report_names_an_unreadable_vehicle_file_without_a_traceback(
     assert design.main([str(tmp_path / "none.yaml")]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"design: {tmp_path / 'none.yaml'}: cannot read vehicle file") and "Traceback" not in err
+
+
+def test_every_parameter_the_node_declares_is_known_to_the_check():
+    """The check's list is what the node's configure() declares, name for name."""
+    from vehicle_sim.ros import sim_params
+
+    seen = []
+    sim_params.configure(lambda name, default: (seen.append(name), default)[1], "/vehicle")
+    assert set(seen) | {"use_sim_time"} == sim_params.declared_names()

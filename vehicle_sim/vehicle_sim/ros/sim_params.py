@@ -125,6 +125,13 @@ class NodeConfig:
     noise: object = None               # sim.noise.NoiseConfig when any noise is on
 
 
+def declared_names():
+    """Every parameter the simulator node declares (``configure`` declares exactly these),
+    and rclpy's own ``use_sim_time``."""
+    return (set(PARAMETERS) | set(NOISE_PARAMETERS) | set(command_interfaces.PARAMETERS)
+            | set(foxglove_bridge.PARAMETERS) | {"use_sim_time"})
+
+
 def help_text(doc):
     lines = [doc, "Parameters:"]
     for k, (d, desc) in PARAMETERS.items():

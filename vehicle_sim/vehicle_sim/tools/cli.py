@@ -18,6 +18,7 @@ The launcher (launch, sim, driver) is vehicle_sim.tools.launcher.
 from __future__ import annotations
 
 import argparse
+import difflib
 import math
 import os
 import sys
@@ -168,7 +169,30 @@ def main(argv=None):
                 print(f"vsim {args.command}: {opt} {it!r}: expected NAME:=VALUE (ROS's form, e.g. "
                       f"publish_rate:=200)", file=sys.stderr)
                 return 2
+    if ros and args.param and not _fleet(args):
+        from ..ros.sim_params import declared_names
+
+        known = declared_names()
+        for it in args.param:
+            name = it.partition(":=")[0]
+            if name not in known:
+                close = difflib.get_close_matches(name, known, 1)
+                print(f"vsim {args.command}: -p {it!r}: the simulator has no parameter {name!r}"
+                      + (f" (did you mean {close[0]!r}?)" if close else "")
+                      + "; python -m vehicle_sim.sim_node --help lists them", file=sys.stderr)
+                return 2
     return args.func(args)
+
+
+def _fleet(args):
+    """Whether the command's scenario is a fleet's (its node declares other parameters);
+    False when there is none or it cannot be read (the command reports that itself)."""
+    from ..config import fleet
+
+    try:
+        return bool(getattr(args, "scenario", None)) and fleet.is_fleet(args.scenario)
+    except Exception:  # noqa: BLE001 - an unreadable scenario is the command's to report
+        return False
 
 
 if __name__ == "__main__":
