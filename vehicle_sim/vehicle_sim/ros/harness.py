@@ -16,6 +16,10 @@ from pathlib import Path
 from ..testing.expect import _has_stamp, message_class, stamp_s
 from .isolation import ISOLATION, allocate_domain_id, isolated_env, release_domain_id
 
+#: s a new service client spins after the service is ready, before its first request
+#: (``RosTestEnv.call``: the server's discovery of the client's response reader)
+SERVICE_SETTLE = 0.5
+
 
 class Collector:
     """Messages of one topic with their wall-clock receive times: ``wall`` when the
@@ -188,6 +192,7 @@ class RosTestEnv:
         self.procs: list[Proc] = []
         self.collectors: list[Collector] = []
         self.context = None
+        self._clients = {}          # (service, type) -> a client whose response path is discovered
 
     # ---- lifetime
     def __enter__(self):
@@ -378,20 +383,29 @@ class RosTestEnv:
 
     # ---- services
     def call(self, service, srv_type="std_srvs/srv/Trigger", request=None, timeout=10.0):
-        """Call a service and return its response (raises AssertionError on timeout)."""
+        """Call a service and return its response (raises AssertionError on timeout).
+
+        One client per service, kept: a server that has not yet discovered a new client's
+        response reader when it answers drops the response (Fast DDS; on a loaded machine
+        the discovery can take longer than the request), so a new client waits for the
+        service and then half a second more before its first request."""
         if isinstance(srv_type, str):
             import importlib
 
             pkg, _, name = srv_type.split("/")
             srv_type = getattr(importlib.import_module(f"{pkg}.srv"), name)
-        cli = self.node.create_client(srv_type, service)
-        try:
+        key = (service, srv_type)
+        cli = self._clients.get(key)
+        if cli is None:
+            cli = self.node.create_client(srv_type, service)
             self.wait_for(lambda: cli.service_is_ready(), timeout, f"service {service}")
-            fut = cli.call_async(request or srv_type.Request())
-            self.wait_for(fut.done, timeout, f"response of {service}")
-            return fut.result()
-        finally:
-            self.node.destroy_client(cli)
+            self.spin(SERVICE_SETTLE)
+            self._clients[key] = cli
+        else:
+            self.wait_for(lambda: cli.service_is_ready(), timeout, f"service {service}")
+        fut = cli.call_async(request or srv_type.Request())
+        self.wait_for(fut.done, timeout, f"response of {service}")
+        return fut.result()
 
     def set_parameters(self, node_fqn, **values):
         """Set parameters of another node (``initial__x=5`` sets ``initial.x``)."""

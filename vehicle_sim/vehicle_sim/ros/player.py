@@ -71,7 +71,10 @@ def play(path, rate=1.0, loop=False, topics=None, clock=True, clock_rate=100.0, 
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
 
-        clock_pub = node.create_publisher(Clock, "/clock", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        # deep: a reliable keep-last writer overwrites what a slow reader has not yet
+        # acknowledged (a player catching up after a stall sends a burst)
+        clock_pub = node.create_publisher(Clock, "/clock",
+                                          QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
         from rclpy.serialization import serialize_message
 
         def clock_bytes(ns):
