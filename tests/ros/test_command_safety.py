@@ -65,11 +65,14 @@ def test_watchdog_engages_after_timeout_and_releases(ros_domain_id):
 
         # commands stop: within the timeout (+ one diagnostics period) the safe command is applied
         v0 = odom.messages[-1].twist.twist.linear.x
-        d = fresh(env, diag, lambda d: d["watchdog_active"] == "true", "watchdog engaged", timeout=2.0)
+        d = fresh(env, diag, lambda d: d["watchdog_active"] == "true", "watchdog engaged", timeout=10.0)
         assert int(d["watchdog_engagements"]) == released + 1
         assert (d["applied_throttle"], d["applied_brake"], d["applied_clutch"]) == ("0", "0.6", "1")
         assert float(d["command_age"]) >= 0.3
-        env.spin(0.5)
+        # braking for 0.5 s of simulation time (not of wall time: a stall of this process or
+        # of the simulator would shorten it)
+        t_engaged = odom.last_stamp()
+        env.wait_for(lambda: odom.last_stamp() >= t_engaged + 0.5, 10, "0.5 s of braking")
         v1 = odom.messages[-1].twist.twist.linear.x
         assert v1 < v0 - 1.0, f"not braking: {v0:.2f} -> {v1:.2f} m/s"
 
@@ -162,8 +165,10 @@ def test_in_lockstep_future_and_stale_stamps_are_rejected_and_a_zero_stamp_is_ex
     with RosTestEnv(ros_domain_id) as env:
         odom = env.subscribe(f"{NS}/odom", "nav_msgs/msg/Odometry")
         pub = env.publisher(f"{NS}/command", "vehicle_sim_msgs/msg/DriverCommand")
-        sim = env.sim(mode="lockstep", command_timeout=100.0, command_max_age=0.005, initial__gear=1)
-        env.wait_for_publishers(odom, timeout=60)
+        diag = env.subscribe(f"{NS}/diagnostics", "diagnostic_msgs/msg/DiagnosticArray")
+        sim = env.sim(mode="lockstep", command_timeout=100.0, command_max_age=0.005, initial__gear=1,
+                      diagnostics_rate=10.0)
+        env.wait_for_publishers(odom, diag, timeout=60)
         env.wait_for_subscribers(pub, timeout=30)
         env.wait_for(lambda: len(odom) > 0, 30, "the state at t = 0")
         pub.publish(stamped(10 ** 6))                            # future: rejected, answers nothing
@@ -171,7 +176,10 @@ def test_in_lockstep_future_and_stale_stamps_are_rejected_and_a_zero_stamp_is_ex
         env.wait_for(lambda: odom.last_stamp() >= 0.01 - 1e-9, 30, "the period at 0.01 s")
         for _ in range(3):
             pub.publish(stamped(0))                              # 10 ms behind, max age 5 ms: rejected
-        env.spin(0.5)
+        # the simulator has counted all five before it is stopped (its diagnostics, not a
+        # fixed wait: a stalled simulator could take the SIGINT first)
+        env.wait_for(lambda: any(diagnostic_values(m, "command")["commands_received"] == "5"
+                                 for m in diag.messages), 20, "five commands counted")
         assert odom.last_stamp() == pytest.approx(0.01), "no stamped-out command answered the period"
         sim.stop()
     out = sim.output()

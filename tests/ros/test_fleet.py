@@ -25,6 +25,9 @@ TOPICS = {"odom": "nav_msgs/msg/Odometry", "tire_states": "vehicle_sim_msgs/msg/
           "command": "vehicle_sim_msgs/msg/DriverCommand", "joint_states": "sensor_msgs/msg/JointState"}
 
 
+END = 6.0                                          # scenarios/two_cars.yaml: duration
+
+
 def summary_of(proc):
     line = [ln for ln in proc.output().splitlines() if "vehicle_sim summary: " in ln][-1]
     return json.loads(line.split("vehicle_sim summary: ", 1)[1])
@@ -64,7 +67,14 @@ def fleet_run(domain_id):
         resume(env)
         env.wait_for(lambda: sim.poll() is not None, 240, "the fleet to reach the duration", check_processes=False)
         assert sim.returncode == 0, sim.tail(40)
-        env.spin(0.3)
+        # the fleet exits once its readers acknowledged the last messages; wait until this
+        # process has taken them (and the drivers' answers to the final state), by stamp:
+        # its callbacks can be hundreds of messages behind the acknowledgements
+        states = [c for (_, k), c in cols.items() if k != "command"] + [clock, tf]
+        env.wait_for(lambda: all(c.last_stamp() >= END - 1e-9 for c in states), 30,
+                     "the final state on every topic", check_processes=False)
+        env.wait_for(lambda: all(c.last_stamp() >= END - 1e-9 for (_, k), c in cols.items() if k == "command"),
+                     10, "the drivers' answers to the final state", check_processes=False)
         summary = summary_of(sim)
         return ({k: c.unique_data() for k, c in cols.items()}, clock.unique_data(), tf.unique_data(),
                 {k: c.messages for k, c in cols.items()}, [m for m in tf.messages], summary)

@@ -39,19 +39,20 @@ def test_launch_ends_by_itself_at_the_scenario_duration(ros_domain_id):
 @pytest.mark.timeout(120)
 def test_launch_reports_the_simulation_time_as_it_runs(ros_domain_id):
     with RosTestEnv(ros_domain_id) as env:
-        launch = env.launch(STEP_STEER, "--mode", "realtime", "--duration", "1.5", "--progress", "0.3",
+        launch = env.launch(STEP_STEER, "--mode", "realtime", "--duration", "4.0", "--progress", "1.0",
                             "--no-record")
         code = launch.wait(90)
         out = launch.output()
         assert code == 0, out
-        lines = re.findall(r"simulation time ([\d.]+) of 1\.5 s, ([\d.]+) x real time", out)
+        lines = re.findall(r"simulation time ([\d.]+) of 4\.0 s, ([\d.]+) x real time", out)
         assert len(lines) >= 2, out
         times = [float(t) for t, _ in lines]
-        assert times == sorted(times) and 0.0 < times[-1] <= 1.5
+        assert times == sorted(times) and 0.0 < times[-1] <= 4.0
         # realtime mode does not run ahead of real time, but the launcher measures each
         # interval by when the /clock messages reach it: after a stall of either process
-        # one interval can show 1.3 (two CPU hogs: 0.7, 1.3, 1.0, 1.0); keeping real time
-        # is a benchmark figure (make bench), not this test's
+        # an interval can read more (two CPU hogs, 0.3 s intervals: 0.7, 1.3, 1.0, 1.0); over
+        # 1 s intervals a 0.3 s stall moves it by 0.3. Keeping real time is a benchmark
+        # figure (make bench), not this test's
         assert all(0.0 < float(r) < 2.0 for _, r in lines), lines
 
 
@@ -66,13 +67,14 @@ def test_killed_driver_does_not_crash_the_simulator(ros_domain_id):
         env.wait_for(lambda: len(cmd) > 20, 60, "driver commands")
         drv.signal(signal.SIGKILL)
         drv.wait(10)
-        n = len(odom)
         start = len(diag)
         env.wait_for(lambda: any(diagnostic_values(m, "command")["watchdog_active"] == "true"
-                                 for m in diag.messages[start:]), 5, "watchdog after the driver died")
-        env.spin(0.5)
+                                 for m in diag.messages[start:]), 10, "watchdog after the driver died")
+        # still simulating and publishing: another 0.5 s of simulation time arrives (by stamp,
+        # not a count over a wall-time window, which a stall of either process shortens)
+        t = odom.last_stamp()
+        env.wait_for(lambda: odom.last_stamp() >= t + 0.5, 30, "0.5 s more of simulation time")
         assert sim.poll() is None, sim.tail()
-        assert len(odom) > n + 40                      # still publishing in real time
         assert sim.stop() == 0
 
 

@@ -55,7 +55,7 @@ def test_launch_with_view_streams_the_run_live_to_a_viewer_bound_to_loopback(ros
     with RosTestEnv(ros_domain_id) as env:
         clock = env.subscribe("/clock", "rosgraph_msgs/msg/Clock")
         launch = env.launch("paper_turn_macpherson", "--view", "--view-save", rrd, "--view-port", str(port),
-                            "--mode", "realtime", "--duration", "14", "--no-record", "--progress", "0")
+                            "--mode", "realtime", "--duration", "20", "--no-record", "--progress", "0")
         env.wait_for(lambda: len(clock) and stamp_ns(clock.last()) > 2e9, 120, "the run to be going")
         seen = set()
 
@@ -64,7 +64,7 @@ def test_launch_with_view_streams_the_run_live_to_a_viewer_bound_to_loopback(ros
             return ENTITIES <= seen
         env.wait_for(received, 60, f"the viewer to receive {sorted(ENTITIES)} (has {sorted(seen)})")
         t_seen = stamp_ns(clock.last()) / 1e9
-        assert launch.poll() is None and t_seen < 14.0            # while the run is going
+        assert launch.poll() is None and t_seen < 20.0            # while the run is going
         procs = _tree(launch.pid)
         sockets = [a for p in procs for a in listening_tcp(p)]
         assert ("127.0.0.1", port) in sockets                    # the viewer

@@ -28,7 +28,9 @@ def run(domain_id, **params):
         env.call(f"{NS}/sim/resume")
         env.wait_for(lambda: sim.poll() is not None, 120, "the simulator to reach the duration", check_processes=False)
         assert sim.returncode == 0, sim.tail()
-        env.spin(0.3)
+        # acknowledged is not yet taken by this process's callbacks: wait by stamp
+        env.wait_for(lambda: all(c.last_stamp() >= 1.0 - 1e-9 for c in cols.values()), 30,
+                     "the final state on every topic", check_processes=False)
         return {k: c.unique_data() for k, c in cols.items()}, {k: c.messages[-1] for k, c in cols.items()}
 
 

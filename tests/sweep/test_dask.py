@@ -72,7 +72,10 @@ def test_runs_that_raise_hang_or_kill_their_worker_are_recorded_and_the_sweep_go
     fail = {"2": "raise", "5": "hang", "8": "die"}
     raw = {"base": {"function": os.path.join(HERE, "injected.py") + ":run", "params": {"fail": fail}},
            "design": {"method": "grid"}, "parameters": {"params.amplitude": [0.1 + 0.02 * i for i in range(12)]},
-           "metrics": {"peak_yaw_rate": {"value": "peak_yaw_rate"}}, "timeout": 8, "retries": 1}
+           "metrics": {"peak_yaw_rate": {"value": "peak_yaw_rate"}}, "timeout": 15, "retries": 1}
+    # (15 s: the first good run on each fresh worker, the two at the start and the three
+    # started after the hang and the deaths, loads vehicle_sim and the compiled core inside
+    # its timeout, a few seconds on a loaded machine)
     sw, runs = run_sweep(write(tmp_path, raw), str(tmp_path / "out"), grace=4.0)
     got = rows(tmp_path / "out")
     assert [r["index"] for r in got] == list(range(12))                     # every run accounted for, once
@@ -80,7 +83,7 @@ def test_runs_that_raise_hang_or_kill_their_worker_are_recorded_and_the_sweep_go
     assert status == {i: {2: "error", 5: "timeout", 8: "failed"}.get(i, "ok") for i in range(12)}
     err = {r["index"]: r["error"] for r in got}
     assert "ValueError: injected failure in run 2" in err[2]
-    assert "timeout 8 s" in err[5] and "was restarted" in err[5]
+    assert "timeout 15 s" in err[5] and "was restarted" in err[5]
     assert "killed its worker 2 times" in err[8]
     assert [r["attempts"] for r in got if r["index"] == 8] == [2]
     ok = [r for r in got if r["status"] == "ok"]
