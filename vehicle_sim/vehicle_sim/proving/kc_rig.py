@@ -22,20 +22,13 @@ from .backend import Progress, resolve_vehicle
 from .result import Figure, Panel, Result, Series
 
 DEG = 180.0 / math.pi
-# compliance metrics: (name, unit, description, load kind) per corner, K&C signs (toe + in,
-# camber + top outward, lateral force inboard, longitudinal force forward, aligning moment
-# in its toe-in sense); the rig applies LOAD N (N m) of each kind alone
-COMPLIANCE = (("compliance_steer_lateral", "deg/kN", "toe change per kN of inboard lateral force at the contact",
-               "lateral"),
-              ("compliance_camber_lateral", "deg/kN", "camber change per kN of inboard lateral force", "lateral"),
-              ("compliance_steer_longitudinal", "deg/kN", "toe change per kN of forward longitudinal force",
-               "longitudinal"),
-              ("compliance_camber_longitudinal", "deg/kN", "camber change per kN of forward longitudinal force",
-               "longitudinal"),
-              ("compliance_steer_aligning", "deg/(kN m)", "toe change per kN m of aligning moment (toe-in sense)",
-               "aligning"),
-              ("compliance_camber_aligning", "deg/(kN m)", "camber change per kN m of aligning moment (toe-in sense)",
-               "aligning"))
+# compliance: per corner, the toe and camber changes under each load alone, applied at
+# the contact (LOAD N or N m), K&C signs (toe + in, camber + top outward, lateral force
+# inboard, longitudinal force forward, aligning moment in its toe-in sense): metrics
+# compliance_{steer,camber}_{load}_{corner}; load -> (unit, what a unit of it is)
+COMPLIANCE_LOADS = {"lateral": ("deg/kN", "kN of inboard lateral force at the contact"),
+                    "longitudinal": ("deg/kN", "kN of forward longitudinal force"),
+                    "aligning": ("deg/(kN m)", "kN m of aligning moment (toe-in sense)")}
 LOAD = 1000.0
 QUANTITIES = ("camber", "toe", "steer", "caster", "kingpin", "scrub_radius", "caster_trail")
 
@@ -113,7 +106,8 @@ def kc(vehicle, *, travel=0.08, travel_step=0.005, roll_deg=3.0, roll_step_deg=0
     v = resolve_vehicle(vehicle)
     res = Result("kc", v.name, params)
     prog = Progress(progress, 8.0)
-    radius = K.loaded_radii(v)
+    model, x0, aux0 = K.static_state(v)
+    radius = K.loaded_radii(v, aux0)
     n = int(round(travel / travel_step))
     travels = np.arange(-n, n + 1) * travel_step
     bump = {}
@@ -131,7 +125,7 @@ def kc(vehicle, *, travel=0.08, travel_step=0.005, roll_deg=3.0, roll_step_deg=0
     steered = [j for j, c in enumerate(v.corners) if c.info[kin.INFO_STEERED]]
     rack = _rack_sweep(v, steered[:2], swas, radius) if len(steered) >= 2 else []
     prog("rack sweep", 1.0)
-    compliance = _compliance(v)
+    compliance = _compliance(v, model, x0, aux0)
     prog("compliance", 1.0)
     _metrics(res, v, travels, bump, rolls, roll, heave, rack, radius, compliance)
     _channels(res, v, travels, bump, rolls, roll, heave, rack)
@@ -192,48 +186,44 @@ def _metrics(res, v, travels, bump, rolls, roll, heave, rack, radius, compliance
                 f"inner-outer steer difference as a share of Ackermann's at {math.degrees(swa[k]):.0f} deg "
                 "of steering-wheel angle")
     for j, c in enumerate(v.corners):
-        for (name, unit, desc, load), value in zip(COMPLIANCE, compliance[j]):
-            res.add(f"{name}_{c.name}", value, unit, f"{c.name}: {desc} (bushings; body and rack held; "
-                    "0: rigid bushings)", summary=j in (0, 2) and name == "compliance_steer_lateral")
+        for load, (unit, per) in COMPLIANCE_LOADS.items():
+            toe, camber = compliance[j][load]
+            for q, value, what in (("steer", toe, "toe"), ("camber", camber, "camber")):
+                res.add(f"compliance_{q}_{load}_{c.name}", value, unit,
+                        f"{c.name}: {what} change per {per} (bushings; body and rack held; 0: rigid bushings)",
+                        summary=j in (0, 2) and q == "steer" and load == "lateral")
 
 
-def _compliance(v):
-    """Per corner, the toe and camber changes (deg per kN or kN m) under each load of
-    COMPLIANCE, as the simulated car takes them: body at static equilibrium, rack held,
-    the compliance angles where the core's filter settles under the load alone
-    (core.compliance.rate at zero angle, times its time constant), turned into the wheel
-    by the model's own evaluation (core.compliance.apply, then the contact outputs'
-    steer and camber, model.VehicleModel.aux) and compared with the unloaded wheel."""
+def _compliance(v, m, x0, a0):
+    """Per corner, {load: (toe, camber) change} (deg per kN or kN m) under each load of
+    COMPLIANCE_LOADS, as the simulated car takes them: body at static equilibrium (``m``,
+    ``x0``, ``a0``: ``suspension.static_state``), rack held, the compliance angles where
+    the core's filter settles under the load alone (core.compliance.rate at zero angle,
+    times its time constant), turned into the wheel by the model's own evaluation
+    (core.compliance.apply, then the contact outputs' steer and camber,
+    model.VehicleModel.aux) and compared with the unloaded wheel."""
     from ..core import compliance as cm
     from ..core import state as S
     from ..core import vehicle as vp
-    from ..core.equilibrium import static_equilibrium
-    from ..core.model import VehicleModel
 
-    m = VehicleModel(v, aero=False)
-    x0 = static_equilibrium(m)
-    a0 = m.aux(x0)
     comp = vp.no_compliance() if v.compliance is None else np.asarray(v.compliance, float)
     zero = np.zeros_like(x0)
     out = []
     for j, c in enumerate(v.corners):
         side = float(c.info[kin.INFO_SIDE])
         b = j * S.A_STRIDE
-        loads = {"lateral": (0.0, -side * LOAD, 0.0),        # (Fx, Fy, Mz) in the tyre's axes
-                 "longitudinal": (LOAD, 0.0, 0.0),
-                 "aligning": (0.0, 0.0, -side * LOAD)}
-        row, seen = [], {}
-        for name, unit, desc, load in COMPLIANCE:
-            if load not in seen:
-                fx, fy, mz = loads[load]
-                rd, rf = cm.rate(comp, zero, j, fx, fy, mz)
-                x = x0.copy()
-                x[S.I_CSTEER + j] += rd * comp[j, vp.CP_TAU]
-                x[S.I_CINCL + j] += rf * comp[j, vp.CP_TAU]
-                a = m.aux(x)
-                seen[load] = (float(-side * (a[b + S.A_STEER] - a0[b + S.A_STEER]) * DEG * 1e3 / LOAD) + 0.0,
-                              float((a[b + S.A_CAMBER] - a0[b + S.A_CAMBER]) * DEG * 1e3 / LOAD) + 0.0)
-            row.append(seen[load][0 if "_steer_" in name else 1])
+        forces = {"lateral": (0.0, -side * LOAD, 0.0),        # (Fx, Fy, Mz) in the tyre's axes
+                  "longitudinal": (LOAD, 0.0, 0.0),
+                  "aligning": (0.0, 0.0, -side * LOAD)}
+        row = {}
+        for load, (fx, fy, mz) in forces.items():
+            rd, rf = cm.rate(comp, zero, j, fx, fy, mz)
+            x = x0.copy()
+            x[S.I_CSTEER + j] += rd * comp[j, vp.CP_TAU]
+            x[S.I_CINCL + j] += rf * comp[j, vp.CP_TAU]
+            a = m.aux(x)
+            row[load] = (float(-side * (a[b + S.A_STEER] - a0[b + S.A_STEER]) * DEG * 1e3 / LOAD) + 0.0,
+                         float((a[b + S.A_CAMBER] - a0[b + S.A_CAMBER]) * DEG * 1e3 / LOAD) + 0.0)
         out.append(row)
     return out
 

@@ -80,13 +80,21 @@ def steering_ratio(vehicle):
 
 
 # -------------------------------------------------------------- corner geometry
-def loaded_radii(vehicle):
-    """Loaded tyre radius (m) of each corner at static equilibrium."""
+def static_state(vehicle):
+    """The car standing on the rig: (its model without aerodynamics, the state at static
+    equilibrium, that state's outputs ``aux``)."""
     from ..core.equilibrium import static_equilibrium
     from ..core.model import VehicleModel
-    from ..core import state as S
     m = VehicleModel(vehicle, aero=False)
-    aux = m.aux(static_equilibrium(m))
+    x = static_equilibrium(m)
+    return m, x, m.aux(x)
+
+
+def loaded_radii(vehicle, aux=None):
+    """Loaded tyre radius (m) of each corner at static equilibrium (``aux``: the outputs
+    of ``static_state``, when at hand)."""
+    from ..core import state as S
+    aux = static_state(vehicle)[2] if aux is None else aux
     return [float(aux[j * S.A_STRIDE + S.A_LOADED_RADIUS]) for j in range(4)]
 
 
