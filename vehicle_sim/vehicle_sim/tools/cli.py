@@ -156,20 +156,26 @@ def main(argv=None):
             return 2
         return m.main(prefix + argv[1:])
     args = build_parser().parse_args(argv)
-    ros = getattr(args, "ros_params", False)
-    d = getattr(args, "duration", None)
-    if ros and d is not None and not (math.isfinite(d) and d >= 0.0):
-        print(f"vsim {args.command}: --duration {d:g}: must be >= 0 (s of simulation time; 0 = until stopped)",
-              file=sys.stderr)
+    bad = _check_launch_args(args) if getattr(args, "ros_params", False) else None
+    if bad:
+        print(f"vsim {args.command}: {bad}", file=sys.stderr)
         return 2
-    for opt, items in (("-p", getattr(args, "param", None)), ("--driver-param", getattr(args, "driver_param", None))):
-        for it in (items or ()) if ros else ():
+    return args.func(args)
+
+
+def _check_launch_args(args):
+    """What is wrong with the simulator's overrides of a launching command (before any
+    node starts), or None: --duration, the NAME:=VALUE form of -p and --driver-param, and
+    -p names the simulator declares (a fleet's node declares others)."""
+    d = args.duration
+    if d is not None and not (math.isfinite(d) and d >= 0.0):
+        return f"--duration {d:g}: must be >= 0 (s of simulation time; 0 = until stopped)"
+    for opt, items in (("-p", args.param), ("--driver-param", getattr(args, "driver_param", None))):
+        for it in items or ():
             name, sep, _ = it.partition(":=")
             if not sep or not name:
-                print(f"vsim {args.command}: {opt} {it!r}: expected NAME:=VALUE (ROS's form, e.g. "
-                      f"publish_rate:=200)", file=sys.stderr)
-                return 2
-    if ros and args.param and not _fleet(args):
+                return f"{opt} {it!r}: expected NAME:=VALUE (ROS's form, e.g. publish_rate:=200)"
+    if args.param and not _fleet(args):
         from ..ros.sim_params import declared_names
 
         known = declared_names()
@@ -177,11 +183,10 @@ def main(argv=None):
             name = it.partition(":=")[0]
             if name not in known:
                 close = difflib.get_close_matches(name, known, 1)
-                print(f"vsim {args.command}: -p {it!r}: the simulator has no parameter {name!r}"
-                      + (f" (did you mean {close[0]!r}?)" if close else "")
-                      + "; python -m vehicle_sim.sim_node --help lists them", file=sys.stderr)
-                return 2
-    return args.func(args)
+                return (f"-p {it!r}: the simulator has no parameter {name!r}"
+                        + (f" (did you mean {close[0]!r}?)" if close else "")
+                        + "; python -m vehicle_sim.sim_node --help lists them")
+    return None
 
 
 def _fleet(args):
@@ -191,7 +196,7 @@ def _fleet(args):
 
     try:
         return bool(getattr(args, "scenario", None)) and fleet.is_fleet(args.scenario)
-    except Exception:  # noqa: BLE001 - an unreadable scenario is the command's to report
+    except S.ScenarioError:             # an unreadable scenario is the command's to report
         return False
 
 
