@@ -61,9 +61,9 @@ def _check_type(key, text, value, default):
     elif isinstance(default, str):
         ok, kind = isinstance(value, str), "a text"
     elif isinstance(default, (tuple, list)):
-        ok = isinstance(value, list) and all(_is_number(x) for x in value) if all(
-            _is_number(x) for x in default) else isinstance(value, list)
-        kind = "a list of numbers, e.g. [1, 2]" if all(_is_number(x) for x in default) else "a list"
+        numbers = all(_is_number(x) for x in default)
+        ok = isinstance(value, list) and (not numbers or all(_is_number(x) for x in value))
+        kind = "a list of numbers, e.g. [1, 2]" if numbers else "a list"
     else:
         return
     if not ok:
