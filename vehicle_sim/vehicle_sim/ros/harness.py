@@ -395,14 +395,13 @@ class RosTestEnv:
             pkg, _, name = srv_type.split("/")
             srv_type = getattr(importlib.import_module(f"{pkg}.srv"), name)
         key = (service, srv_type)
-        cli = self._clients.get(key)
-        if cli is None:
-            cli = self.node.create_client(srv_type, service)
-            self.wait_for(lambda: cli.service_is_ready(), timeout, f"service {service}")
+        new = key not in self._clients
+        if new:
+            self._clients[key] = self.node.create_client(srv_type, service)
+        cli = self._clients[key]
+        self.wait_for(cli.service_is_ready, timeout, f"service {service}")
+        if new:
             self.spin(SERVICE_SETTLE)
-            self._clients[key] = cli
-        else:
-            self.wait_for(lambda: cli.service_is_ready(), timeout, f"service {service}")
         fut = cli.call_async(request or srv_type.Request())
         self.wait_for(fut.done, timeout, f"response of {service}")
         return fut.result()
