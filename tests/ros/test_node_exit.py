@@ -1,6 +1,8 @@
 """A node's exit is bounded: a teardown that hangs (seen in the middleware after a
 SIGTERM during start-up on a loaded machine) ends with the run's exit code and the
-threads' stacks on stderr, instead of a SIGKILL by the launcher."""
+threads' stacks on stderr, instead of a SIGKILL by the launcher. Also when the hang
+holds the GIL (the sim of the 12-17 CI run, whose Python guard never ran) or comes
+after the interpreter began to finalize."""
 
 import subprocess
 import sys
@@ -23,6 +25,47 @@ def test_a_hanging_teardown_exits_with_the_runs_code_and_the_stacks():
     assert "teardown still running after 0.5 s: exiting with code 7" in r.stderr
     assert "most recent call first" in r.stderr         # faulthandler's stacks
     assert "not reached" not in r.stdout
+
+
+#: a C call that blocks holding the GIL (ctypes.PyDLL does not release it), as a
+#: middleware teardown can; no Python thread runs meanwhile
+GIL_HOLDING_TEARDOWN = """
+import ctypes, rclpy
+from vehicle_sim.ros import util
+rclpy.try_shutdown = lambda: ctypes.PyDLL(None).sleep(60)
+util.shutdown_node(None, None, 7, timeout=0.5)
+print("not reached")
+"""
+
+#: the teardown returns, then the interpreter's exit hangs in C (an atexit handler
+#: here, a middleware destructor in the wild): Python threads no longer run
+FINALIZATION_HANG = """
+import atexit, ctypes, rclpy
+from vehicle_sim.ros import util
+rclpy.init()
+util.shutdown_node(None, None, 3, timeout=0.5)
+atexit.register(lambda: ctypes.PyDLL(None).sleep(60))
+print("returned", flush=True)
+"""
+
+
+def test_a_teardown_that_hangs_holding_the_gil_exits_with_the_runs_code_and_the_stacks():
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-c", GIL_HOLDING_TEARDOWN], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 7, r.stderr
+    assert time.monotonic() - t0 < 25
+    assert "Timeout (0:00:00.500000)!" in r.stderr and "in <lambda>" in r.stderr    # the stacks
+    assert "teardown still running after 1.6 s, beyond the interpreter's reach: exiting with code 7" in r.stderr
+    assert "not reached" not in r.stdout
+
+
+def test_an_exit_that_hangs_after_the_teardown_exits_with_the_runs_code():
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-c", FINALIZATION_HANG], capture_output=True, text=True, timeout=30)
+    assert r.returncode == 3, r.stderr
+    assert time.monotonic() - t0 < 25
+    assert r.stdout.strip() == "returned"
+    assert "teardown still running after 1.6 s, beyond the interpreter's reach: exiting with code 3" in r.stderr
 
 
 def test_a_normal_teardown_is_not_cut_short():

@@ -25,6 +25,55 @@ def spin_once(executor, context, timeout):
 #: s a node's teardown may take before its process exits anyway (see shutdown_node)
 TEARDOWN_TIMEOUT = 5.0
 
+#: s after the guard's message before the last-resort exit timer fires
+_TIMER_MARGIN = 1.0
+
+
+#: the exit timers' message buffers, alive until the process ends
+_TIMER_MESSAGES = []
+
+
+def _arm_exit_timer(seconds, exit_code, message):
+    """Arm POSIX timers whose expiry calls libc's ``perror(message)`` and then
+    ``_exit(exit_code)``, each on a thread of libc's own (SIGEV_THREAD). Unlike a Python
+    thread they need neither the GIL nor a live interpreter, so they also end a teardown
+    that hangs in C++ while holding the GIL, or after the interpreter's finalization has
+    begun. Returns False where no such timer can be made (not Linux/glibc): the Python
+    guard alone then bounds the exit."""
+    import ctypes
+
+    class Timespec(ctypes.Structure):
+        _fields_ = [("tv_sec", ctypes.c_long), ("tv_nsec", ctypes.c_long)]
+
+    class Itimerspec(ctypes.Structure):
+        _fields_ = [("it_interval", Timespec), ("it_value", Timespec)]
+
+    class Sigevent(ctypes.Structure):        # glibc's struct sigevent (64 bytes)
+        _fields_ = [("sigev_value", ctypes.c_void_p), ("sigev_signo", ctypes.c_int),
+                    ("sigev_notify", ctypes.c_int), ("sigev_notify_function", ctypes.c_void_p),
+                    ("sigev_notify_attributes", ctypes.c_void_p), ("_pad", ctypes.c_int * 8)]
+
+    SIGEV_THREAD, CLOCK_MONOTONIC = 2, 1
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        text = ctypes.create_string_buffer(message.encode())
+        _TIMER_MESSAGES.append(text)
+
+        def arm(at, function, argument):
+            event = Sigevent(sigev_value=argument, sigev_notify=SIGEV_THREAD,
+                             sigev_notify_function=ctypes.cast(function, ctypes.c_void_p).value)
+            timer = ctypes.c_void_p()
+            if libc.timer_create(CLOCK_MONOTONIC, ctypes.byref(event), ctypes.byref(timer)) != 0:
+                return False
+            whole = int(at)
+            when = Itimerspec(Timespec(0, 0), Timespec(whole, int((at - whole) * 1e9)))
+            return libc.timer_settime(timer, 0, ctypes.byref(when), None) == 0
+
+        return (arm(max(0.001, seconds - 0.05), libc.perror, ctypes.addressof(text))
+                and arm(seconds, libc._exit, int(exit_code) & 0xFF))
+    except (AttributeError, OSError, ValueError):
+        return False
+
 
 def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
     """Tear a node down at exit, ignoring further Ctrl-C / SIGTERM meanwhile (a clean
@@ -33,9 +82,14 @@ def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
     Bounded: the node's work is done and flushed when this is called, and what remains
     (the executor, the node's and the middleware's threads, the interpreter's exit) once
     hung for more than 10 s after a SIGTERM that came during start-up, on a machine with
-    two CPU hogs (twice in about 200 stops: the launcher then had to SIGKILL it). If the
-    process has not exited ``timeout`` s from now, the Python stacks of all its threads
-    go to stderr and it exits at once with ``exit_code`` (what the node's run returned)."""
+    two CPU hogs (a few times in some hundreds of stops: the launcher then had to SIGKILL
+    it). If the process has not exited ``timeout`` s from now, the Python stacks of all
+    its threads go to stderr (faulthandler's watchdog, which needs no GIL), a line says
+    so, and the process exits with ``exit_code`` (what the node's run returned): from a
+    Python thread if the interpreter can still run one, else ``_TIMER_MARGIN`` s later
+    from a libc timer (a hang that holds the GIL, as the 12-17 CI run's sim did: its
+    Python guard never ran)."""
+    import faulthandler
     import os
     import sys
     import threading
@@ -43,16 +97,23 @@ def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
     import rclpy
 
     def guard():
-        import faulthandler
         import time
 
-        time.sleep(timeout)
+        time.sleep(timeout + 0.1)            # after faulthandler's stacks
         sys.stderr.write(f"[{os.path.basename(sys.argv[0] or 'node')}] teardown still running after {timeout:g} s: "
-                         f"exiting with code {exit_code}; the threads' stacks:\n")
-        faulthandler.dump_traceback(all_threads=True)
+                         f"exiting with code {exit_code} (the threads' stacks above)\n")
         sys.stderr.flush()
         os._exit(exit_code)
 
+    try:
+        sys.stderr.flush()
+        faulthandler.dump_traceback_later(timeout, exit=False, file=sys.stderr)
+    except (AttributeError, OSError, ValueError, RuntimeError):
+        pass                                 # no real file behind stderr: no stacks
+    _arm_exit_timer(timeout + 0.1 + _TIMER_MARGIN, exit_code,
+                    f"[{os.path.basename(sys.argv[0] or 'node')}] teardown still running after "
+                    f"{timeout + 0.1 + _TIMER_MARGIN:g} s, beyond the interpreter's reach: exiting with code "
+                    f"{exit_code} (libc's last error)")
     threading.Thread(target=guard, name="teardown-guard", daemon=True).start()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
