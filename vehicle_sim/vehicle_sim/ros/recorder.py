@@ -287,33 +287,48 @@ class Recorder:
                 return
 
     def close(self):
-        """Take what has arrived (:meth:`drain`), stop receiving and finish the file;
+        """Take what has arrived (:meth:`drain`), finish the file, then leave the graph;
         returns the counts per topic."""
+        counts = self.finish()
+        self.teardown()
+        return counts
+
+    def finish(self):
+        """Take what has arrived (:meth:`drain`) and finish the file: it is complete
+        before the middleware's teardown (:meth:`teardown`), which can hang (see
+        vehicle_sim.ros.util.shutdown_node). Messages that arrive later are not written.
+        Returns the counts per topic."""
         if self.closed:
             return dict(self.counts)
         try:
             self.drain()
-            if self.node is not None:
-                for s in list(self.subs.values()):
-                    try:
-                        self.node.destroy_subscription(s)
-                    except Exception:  # noqa: BLE001
-                        pass
         finally:
             with self._lock:
                 self.closed = True
                 self.writer.close()
-            if self.executor is not None:
-                try:
-                    self.executor.shutdown()
-                except Exception:  # noqa: BLE001
-                    pass
-            if self.node is not None:
-                try:
-                    self.node.destroy_node()
-                except Exception:  # noqa: BLE001
-                    pass
         return dict(self.counts)
+
+    def teardown(self):
+        """Destroy the subscriptions, the executor and the node (after :meth:`finish`)."""
+        if self.node is not None:
+            for s in list(self.subs.values()):
+                try:
+                    self.node.destroy_subscription(s)
+                except Exception:  # noqa: BLE001
+                    pass
+            self.subs.clear()
+        if self.executor is not None:
+            try:
+                self.executor.shutdown()
+            except Exception:  # noqa: BLE001
+                pass
+            self.executor = None
+        if self.node is not None:
+            try:
+                self.node.destroy_node()
+            except Exception:  # noqa: BLE001
+                pass
+            self.node = None
 
 
 class SimParameters:
@@ -580,8 +595,7 @@ def main(argv=None):
         print(f"vsim record: {type(e).__name__}: {e}", file=sys.stderr)
         code = 1
     finally:
-        counts = rec.close() if rec is not None else {}
-        rclpy.try_shutdown()
+        counts = rec.finish() if rec is not None else {}
     total = sum(counts.values())
     print(f"recorded {total} messages to {output}" + (f" (stopped by signal {stop['sig']})" if stop["sig"] else ""),
           file=sys.stderr)
@@ -590,6 +604,11 @@ def main(argv=None):
     if args.stats:
         with open(args.stats, "w") as f:
             json.dump({"output": output, "counts": counts, "total": total}, f, indent=1)
+    # the file and the report are complete: the middleware's teardown may not hang the exit
+    rosutil.bound_exit(code)
+    if rec is not None:
+        rec.teardown()
+    rclpy.try_shutdown()
     return code
 
 

@@ -75,26 +75,14 @@ def _arm_exit_timer(seconds, exit_code, message):
         return False
 
 
-def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
-    """Tear a node down at exit, ignoring further Ctrl-C / SIGTERM meanwhile (a clean
-    exit matters more than a second signal), then shut rclpy down.
-
-    Bounded: the node's work is done and flushed when this is called, and what remains
-    (the executor, the node's and the middleware's threads, the interpreter's exit) once
-    hung for more than 10 s after a SIGTERM that came during start-up, on a machine with
-    two CPU hogs (a few times in some hundreds of stops: the launcher then had to SIGKILL
-    it). If the process has not exited ``timeout`` s from now, the Python stacks of all
-    its threads go to stderr (faulthandler's watchdog, which needs no GIL), a line says
-    so, and the process exits with ``exit_code`` (what the node's run returned): from a
-    Python thread if the interpreter can still run one, else ``_TIMER_MARGIN`` s later
-    from a libc timer (a hang that holds the GIL, as the 12-17 CI run's sim did: its
-    Python guard never ran)."""
+def bound_exit(exit_code=0, timeout=TEARDOWN_TIMEOUT):
+    """From now on the process exits within about ``timeout`` s, with ``exit_code``, even
+    if what is left of it (the middleware's teardown, the interpreter's exit) hangs: call
+    it once the process's work is done and flushed (see shutdown_node)."""
     import faulthandler
     import os
     import sys
     import threading
-
-    import rclpy
 
     def guard():
         import time
@@ -115,6 +103,26 @@ def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
                     f"{timeout + 0.1 + _TIMER_MARGIN:g} s, beyond the interpreter's reach: exiting with code "
                     f"{exit_code} (libc's last error)")
     threading.Thread(target=guard, name="teardown-guard", daemon=True).start()
+
+
+def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
+    """Tear a node down at exit, ignoring further Ctrl-C / SIGTERM meanwhile (a clean
+    exit matters more than a second signal), then shut rclpy down.
+
+    Bounded: the node's work is done and flushed when this is called, and what remains
+    (the executor, the node's and the middleware's threads, the interpreter's exit) once
+    hung for more than 10 s after a SIGTERM that came during start-up, on a machine with
+    two CPU hogs (a few times in some hundreds of stops: the launcher then had to SIGKILL
+    it). Through :func:`bound_exit`: if the process has not exited ``timeout`` s from
+    now, the Python stacks of all its threads go to stderr (faulthandler's watchdog,
+    which needs no GIL), a line says so, and the process exits with ``exit_code`` (what
+    the node's run returned): from a Python thread if the interpreter can still run one,
+    else ``_TIMER_MARGIN`` s later from a libc timer (a hang that holds the GIL, as the
+    12-17 CI run's sim did: its
+    Python guard never ran)."""
+    import rclpy
+
+    bound_exit(exit_code, timeout)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     if node is not None:
