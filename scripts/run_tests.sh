@@ -36,10 +36,10 @@ if [ "$workers" -gt 1 ]; then
 fi
 echo "== ROS-free tests (pytest -m 'not ros and not processes' ${xdist[*]})"
 rc1=0
-python -m pytest tests -m "not ros and not processes" "${xdist[@]}" -v -ra --timeout=300 || rc1=$?
+python -m pytest tests -m "not ros and not processes" "${xdist[@]}" -v -ra --timeout=300 --durations=15 || rc1=$?
 echo "== ROS and worker-process tests (pytest -m 'ros or processes')"
 rc2=0
-python -m pytest tests -m "ros or processes" -v -ra --timeout=300 || rc2=$?
+python -m pytest tests -m "ros or processes" -v -ra --timeout=300 --durations=25 || rc2=$?
 echo "== ROS-free part: exit code $rc1; ROS part: exit code $rc2"
 [ "$rc1" -ne 0 ] && exit "$rc1"
 exit "$rc2"
