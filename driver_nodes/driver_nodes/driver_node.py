@@ -213,6 +213,10 @@ def main(argv=None):
             print(f"driver_node: configuration error: {e}", file=sys.stderr)
             code = 2
             return code
+        except Exception:
+            if rosutil.stopped_during_start_up("driver_node"):
+                return 0
+            raise
         node.spin()
         return 0
     except KeyboardInterrupt:

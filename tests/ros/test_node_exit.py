@@ -8,6 +8,10 @@ import subprocess
 import sys
 import time
 
+import pytest
+
+from helpers_ros import scenario
+
 HANGING_TEARDOWN = """
 import time, rclpy
 from vehicle_sim.ros import util
@@ -74,3 +78,31 @@ def test_a_normal_teardown_is_not_cut_short():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.strip() == "done", r.stderr
     assert "teardown still running" not in r.stderr
+
+
+#: a SIGTERM (the launcher's stop) that comes while the node is being built: rclpy's
+#: handler shuts the context down and the construction's next rclpy call fails
+SIGNAL_DURING_CONSTRUCTION = """
+import os, signal, sys, time
+import {module} as m
+built = m.{cls}.__init__
+def init(self, *a, **k):
+    os.kill(os.getpid(), signal.SIGTERM)
+    time.sleep(0.2)
+    built(self, *a, **k)
+m.{cls}.__init__ = init
+sys.argv = ["{name}", "--ros-args", "-p", "scenario:={scenario}"]
+sys.exit(m.main())
+"""
+
+
+@pytest.mark.parametrize("module,cls,name", [("driver_nodes.driver_node", "DriverNode", "driver_node"),
+                                             ("vehicle_sim.ros.sim_node", "SimNode", "sim_node")])
+def test_a_signal_during_start_up_is_a_clean_stop(ros_env, module, cls, name):
+    """Seen in a stress run: the launcher's SIGTERM came while the driver declared its
+    parameters, and it died with a traceback and exit code 1."""
+    code = SIGNAL_DURING_CONSTRUCTION.format(module=module, cls=cls, name=name, scenario=scenario("step_steer"))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=ros_env)
+    assert r.returncode == 0, r.stderr
+    assert f"{name}: stopped by a signal during start-up" in r.stderr
+    assert "Traceback" not in r.stderr

@@ -264,6 +264,10 @@ def main(argv=None):
             print(f"fleet_node: configuration error: {e}", file=sys.stderr)
             code = 2
             return code
+        except Exception:
+            if rosutil.stopped_during_start_up("fleet_node"):
+                return 0
+            raise
         code = node.run()
         return code
     except KeyboardInterrupt:

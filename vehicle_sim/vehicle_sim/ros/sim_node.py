@@ -457,6 +457,10 @@ def main(argv=None):
             print(f"sim_node: configuration error: {e}", file=sys.stderr)
             code = 2
             return code
+        except Exception:
+            if rosutil.stopped_during_start_up("sim_node"):
+                return 0
+            raise
         code = node.run()          # (its end waits for the readers: flush_acks)
         return code
     except KeyboardInterrupt:

@@ -22,6 +22,22 @@ def spin_once(executor, context, timeout):
         raise ExternalShutdownException() from None
 
 
+def stopped_during_start_up(name, context=None):
+    """True, after saying so on stderr, if a node's construction failed because a
+    SIGINT/SIGTERM shut its context down meanwhile (rclpy's signal handler does, and the
+    next rclpy call raises "context is invalid"): the launcher's stop during start-up,
+    a clean exit (code 0), not an error with a traceback. False otherwise: the caller
+    re-raises."""
+    import sys
+
+    import rclpy
+
+    if (context if context is not None else rclpy.get_default_context()).ok():
+        return False
+    print(f"{name}: stopped by a signal during start-up", file=sys.stderr)
+    return True
+
+
 #: s a node's teardown may take before its process exits anyway (see shutdown_node)
 TEARDOWN_TIMEOUT = 5.0
 
