@@ -33,6 +33,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import signal
@@ -258,10 +259,8 @@ class Recorder:
         rosutil.spin_once(self.executor, self.context, timeout)
 
     def run(self, stop, duration=None):
-        t_end = None if duration is None else time.monotonic() + duration
-        while not stop():
-            if t_end is not None and time.monotonic() >= t_end:
-                break
+        t_end = float("inf") if duration is None else time.monotonic() + duration
+        while not stop() and time.monotonic() < t_end:
             self.spin_once(0.1)
 
     def drain(self, quiet=0.1, limit=2.0):
@@ -287,17 +286,14 @@ class Recorder:
                 return
 
     def close(self):
-        """Take what has arrived (:meth:`drain`), finish the file, then leave the graph;
-        returns the counts per topic."""
+        """:meth:`finish`, then :meth:`teardown`; returns the counts per topic."""
         counts = self.finish()
         self.teardown()
         return counts
 
     def finish(self):
-        """Take what has arrived (:meth:`drain`) and finish the file: it is complete
-        before the middleware's teardown (:meth:`teardown`), which can hang (see
-        vehicle_sim.ros.util.shutdown_node). Messages that arrive later are not written.
-        Returns the counts per topic."""
+        """Take what has arrived (:meth:`drain`) and finish the file, before the teardown,
+        which can hang (ros/util.shutdown_node); returns the counts per topic."""
         if self.closed:
             return dict(self.counts)
         try:
@@ -309,26 +305,14 @@ class Recorder:
         return dict(self.counts)
 
     def teardown(self):
-        """Destroy the subscriptions, the executor and the node (after :meth:`finish`)."""
-        if self.node is not None:
-            for s in list(self.subs.values()):
-                try:
-                    self.node.destroy_subscription(s)
-                except Exception:  # noqa: BLE001
-                    pass
-            self.subs.clear()
-        if self.executor is not None:
-            try:
-                self.executor.shutdown()
-            except Exception:  # noqa: BLE001
-                pass
-            self.executor = None
-        if self.node is not None:
-            try:
-                self.node.destroy_node()
-            except Exception:  # noqa: BLE001
-                pass
-            self.node = None
+        """Destroy the subscriptions, the executor and the node (best effort, at exit)."""
+        steps = [lambda s=s: self.node.destroy_subscription(s) for s in self.subs.values()]  # (none without a node)
+        steps += [self.executor.shutdown] if self.executor is not None else []
+        steps += [self.node.destroy_node] if self.node is not None else []
+        for step in steps:
+            with contextlib.suppress(Exception):
+                step()
+        self.subs, self.executor, self.node = {}, None, None
 
 
 class SimParameters:
