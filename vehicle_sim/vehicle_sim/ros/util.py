@@ -134,8 +134,7 @@ def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
     which needs no GIL), a line says so, and the process exits with ``exit_code`` (what
     the node's run returned): from a Python thread if the interpreter can still run one,
     else ``_TIMER_MARGIN`` s later from a libc timer (a hang that holds the GIL, as the
-    12-17 CI run's sim did: its
-    Python guard never ran)."""
+    12-17 CI run's sim did: its Python guard never ran)."""
     import rclpy
 
     bound_exit(exit_code, timeout)
