@@ -106,3 +106,25 @@ def test_a_signal_during_start_up_is_a_clean_stop(ros_env, module, cls, name):
     assert r.returncode == 0, r.stderr
     assert f"{name}: stopped by a signal during start-up" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+#: the launcher's graph participant whose destruction livelocks (as Fast DDS's did in a
+#: stress run: vsim launch spun for minutes in rmw_destroy_node, holding the GIL)
+HANGING_GRAPH_CLOSE = """
+import ctypes, sys
+from vehicle_sim.ros import graph
+g = graph.LaunchGraph()
+g.close = lambda: ctypes.PyDLL(None).sleep(60)
+graph.close_all(4)
+print("not reached")
+"""
+
+
+def test_the_launchers_graph_is_closed_last_and_its_exit_is_bounded(ros_env):
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-c", HANGING_GRAPH_CLOSE], capture_output=True, text=True, timeout=60,
+                       env=ros_env)
+    assert r.returncode == 4, r.stderr
+    assert time.monotonic() - t0 < 40
+    assert "teardown still running" in r.stderr and "exiting with code 4" in r.stderr
+    assert "not reached" not in r.stdout

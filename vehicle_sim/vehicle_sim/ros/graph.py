@@ -6,6 +6,38 @@ from __future__ import annotations
 import contextlib
 import time
 
+#: the LaunchGraphs not yet closed (closed last, by close_all, when the command is done)
+OPEN = []
+
+#: s the graph keeps receiving before it is destroyed: the departures of the nodes that
+#: just exited are taken in by a living participant (see close_all)
+SETTLE = 0.5
+
+
+def close_all(exit_code=None):
+    """Close the launcher's graph participants once the command is done and reported.
+
+    Fast DDS 2.14 can livelock destroying a participant while one of its discovery
+    callbacks runs: seen as ``vsim launch`` spinning for minutes in rmw_destroy_node
+    (DomainParticipant::set_listener(nullptr)) while a receive thread, taking in the
+    removal of an exited node's writer, waited for the participant's mutex; it holds
+    the GIL, so nothing else in the process runs. The graph therefore stays open while
+    the nodes stop and is closed after a quiet ``SETTLE`` s; with ``exit_code`` (the
+    command line's process, which exits next) the process's exit is also bounded
+    (ros/util.bound_exit), exiting with that code if the destruction hangs anyway."""
+    if not OPEN:
+        return
+    end = time.monotonic() + SETTLE
+    while time.monotonic() < end:
+        for g in list(OPEN):
+            g.spin(0.05)
+    if exit_code is not None:
+        from .util import bound_exit
+
+        bound_exit(exit_code)
+    for g in list(OPEN):
+        g.close()
+
 
 class LaunchGraph:
     """A tiny ROS participant of the launcher: waits for the nodes to be connected and
@@ -24,6 +56,7 @@ class LaunchGraph:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.sim_time = None            # s, the last /clock seen (watch_clock)
+        OPEN.append(self)
 
     def watch_clock(self):
         """Follow the simulation time on /clock (best effort, keep last: never slows the
@@ -103,6 +136,9 @@ class LaunchGraph:
             self.node.destroy_client(cli)
 
     def close(self):
+        """Destroy the participant (see close_all: the launcher closes it last)."""
+        if self in OPEN:
+            OPEN.remove(self)
         with contextlib.suppress(Exception):
             self.executor.shutdown()
             self.node.destroy_node()

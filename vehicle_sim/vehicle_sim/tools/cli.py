@@ -144,6 +144,7 @@ PASSTHROUGH = {
 
 
 def main(argv=None):
+    argv_given = argv
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in PASSTHROUGH:
         import importlib
@@ -160,7 +161,12 @@ def main(argv=None):
     if bad:
         print(f"vsim {args.command}: {bad}", file=sys.stderr)
         return 2
-    return args.func(args)
+    code = args.func(args)
+    if "vehicle_sim.ros.graph" in sys.modules:      # a launching command's graph participant
+        from ..ros.graph import close_all
+
+        close_all(code if argv_given is None else None)   # bounded exit only for the command line
+    return code
 
 
 def _check_launch_args(args):

@@ -296,8 +296,7 @@ class Launcher:
                     self.say(f"simulation time {ros.sim_time:.1f}{of} s, {rate}")
                     last = (ros.sim_time, now)
                 next_report = now + every
-        if ros is not None:
-            ros.close()
+        # (ros stays open while the nodes stop: ros/graph.close_all closes it at the end)
         if self._signal is not None:
             self.say(f"{SIGNAMES.get(self._signal, self._signal)} received: stopping all nodes")
             self.stop_all(self._signal, already_sent=True)      # forwarded by _on_signal
