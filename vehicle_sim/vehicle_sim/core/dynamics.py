@@ -119,6 +119,24 @@ def quat_to_R(qx, qy, qz, qw):
 
 
 @njit(**_JIT)
+def odometry(x):
+    """(position, orientation (x, y, z, w), v_B, w_B) of the chassis: its CG position and
+    velocity and its angular velocity, the two velocities in the body frame (R_IB^T v_I,
+    R_IB^T w_I), as one 13-tuple of floats -- what odometry publishes, in one compiled call
+    (Simulator.outputs() takes its body velocities from here too)."""
+    q = S.I_QUAT
+    R = quat_to_R(x[q], x[q + 1], x[q + 2], x[q + 3])
+    v, w = S.I_VEL, S.I_OMEGA
+    return (x[0], x[1], x[2], x[q], x[q + 1], x[q + 2], x[q + 3],
+            R[0] * x[v] + R[3] * x[v + 1] + R[6] * x[v + 2],
+            R[1] * x[v] + R[4] * x[v + 1] + R[7] * x[v + 2],
+            R[2] * x[v] + R[5] * x[v + 1] + R[8] * x[v + 2],
+            R[0] * x[w] + R[3] * x[w + 1] + R[6] * x[w + 2],
+            R[1] * x[w] + R[4] * x[w + 1] + R[7] * x[w + 2],
+            R[2] * x[w] + R[5] * x[w + 1] + R[8] * x[w + 2])
+
+
+@njit(**_JIT)
 def step_frame(R_IB):
     """Yaw of the step frame, R_IS and R_SB (MODEL.md §1: body y in the Y-Z half-plane)."""
     yaw = math.atan2(-R_IB[1], R_IB[4])       # -R_IB[0, 1], R_IB[1, 1]: body y seen from above

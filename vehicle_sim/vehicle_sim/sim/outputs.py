@@ -162,12 +162,10 @@ class StateValues:
         out = {}
         if self.odom_fast is not None and not any(key in want for key in NEEDS_OUTPUTS):
             # only odom and /clock are wanted (a lockstep controller): skip Simulator.outputs()
-            pos, q, v, w = self.odom_fast()
             if "clock" in want:
                 out["clock"] = (sec, nsec)
             if "odom" in want:
-                out["odom"] = (sec, nsec, pos[0], pos[1], pos[2], q[0], q[1], q[2], q[3],
-                               v[0], v[1], v[2], w[0], w[1], w[2])
+                out["odom"] = (sec, nsec) + self.odom_fast(self.sim.x)
             if full:
                 self._integrate_spin(k)
             return out
@@ -233,7 +231,7 @@ class StateValues:
 
     def _integrate_spin(self, k):
         """Advance the wheel spin angles to step k (trapezoid rule since the last full publish)."""
-        spin_rate = [float(v) for v in self.sim.x[self._spin]]
+        spin_rate = self.sim.x[self._spin].tolist()
         if self.last_full_k is not None and k > self.last_full_k:
             h = (k - self.last_full_k) * self.dt
             for j in range(4):
@@ -249,27 +247,18 @@ class StateValues:
         publishes that want nothing but odom and /clock. Checked against outputs() on a
         moving state; enabled only if they agree in every bit. MOVES THE SIMULATOR: reset
         it afterwards. Returns True when enabled."""
-        import numpy as np
-
-        from ..core import state as S
-        from ..core.dynamics import quat_to_R
+        from ..core.dynamics import odometry
         from .simulator import Command
 
         sim = self.sim
-
-        def odom_fast():
-            x = sim.x
-            R = np.array(quat_to_R(*x[S.QUAT])).reshape(3, 3)
-            return x[S.POS].tolist(), x[S.QUAT].tolist(), (R.T @ x[S.VEL]).tolist(), (R.T @ x[S.OMEGA]).tolist()
-
         self.odom_fast = None
         sim.reset(1.0, -2.0, 0.3, 15.0, max(1, min(3, sim.n_gears)))
         sim.set_command(Command(0.3, 0.0, 0.0, sim.command.gear, 0.5))
         sim.step(200)
         o = sim.outputs()
-        ref = (o["position"], o["orientation_xyzw"], o["velocity_body"], o["angular_velocity_body"])
-        got = odom_fast()
-        if all(float(a).hex() == float(b).hex() for r, g in zip(ref, got) for a, b in zip(r, g)):
-            self.odom_fast = odom_fast
+        ref = o["position"] + o["orientation_xyzw"] + o["velocity_body"] + o["angular_velocity_body"]
+        got = odometry(sim.x)
+        if len(got) == len(ref) and all(float(a).hex() == float(b).hex() for a, b in zip(ref, got)):
+            self.odom_fast = odometry
         return self.odom_fast is not None
 

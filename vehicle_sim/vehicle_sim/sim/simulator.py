@@ -21,7 +21,7 @@ from ..core import powertrain as pw
 from ..core import state as S
 from ..core import terrain
 from ..core.linalg3 import Z
-from ..core.dynamics import quat_to_R
+from ..core.dynamics import odometry, quat_to_R
 from ..core.equilibrium import static_equilibrium
 from ..core.integrators import all_finite
 from ..core.model import ModelError, VehicleModel, euler_zxy
@@ -203,8 +203,8 @@ class Simulator:
         aux = self.aux() if aux is None else aux
         R_IB = np.array(quat_to_R(*x[S.QUAT])).reshape(3, 3)
         yaw, roll, pitch = euler_zxy(x)
-        v_B = R_IB.T @ x[S.VEL]
-        w_B = R_IB.T @ x[S.OMEGA]
+        od = odometry(x)
+        v_B, w_B = list(od[7:10]), list(od[10:13])
         acc_S = aux[S.A_ACC_S:S.A_ACC_S + 3]
         c, s = math.cos(yaw), math.sin(yaw)
         acc_I = np.array([c * acc_S[0] - s * acc_S[1], s * acc_S[0] + c * acc_S[1], acc_S[2]])
@@ -246,7 +246,7 @@ class Simulator:
             "t": self.t,
             "position": x[S.POS].tolist(), "orientation_xyzw": x[S.QUAT].tolist(),
             "yaw": yaw, "roll": roll, "pitch": pitch,
-            "velocity_body": v_B.tolist(), "angular_velocity_body": w_B.tolist(),
+            "velocity_body": v_B, "angular_velocity_body": w_B,
             "acceleration_inertial": acc_I.tolist(), "imu_acceleration_body": imu_acc.tolist(),
             "speed": float(np.linalg.norm(x[S.VEL][:2])),
             "lateral_acceleration": float((R_IB.T @ acc_I)[1]),
