@@ -267,7 +267,7 @@ class Session:
             cn.stale += 1
             return STALE
         try:
-            cmd.validate(self.sim.n_gears, self.sim.max_steer)
+            self.sim.set_command(cmd)            # validated first: a bad command changes nothing
         except CommandError as e:
             if self.lockstep:
                 self._answered_for = self.t_ns     # answered (badly): the period runs with the held command
@@ -278,7 +278,6 @@ class Session:
         if self.watchdog_active:
             self.watchdog_active = False
             self.events.watchdog_released(self)
-        self.sim.set_command(cmd)
         if self.lockstep:
             self._answered_for = self.t_ns
         return APPLIED

@@ -52,6 +52,13 @@ class Command:
         """This command, or CommandError naming the first bad field and its value (any
         value: a non-number, a bool, NaN or an out-of-range number is an error, never a
         traceback; comparisons are written so that NaN fails them)."""
+        t, b, c, a, q, g = (self.throttle, self.brake, self.clutch, self.steering_wheel_angle,
+                            self.steering_wheel_torque, self.gear)
+        if (type(t) is float and type(b) is float and type(c) is float and type(a) is float  # noqa: E721
+                and type(q) is float and type(g) is int and 0.0 <= t <= 1.0 and 0.0 <= b <= 1.0  # noqa: E721
+                and 0.0 <= c <= 1.0 and abs(a) <= max_steer and math.isfinite(a) and math.isfinite(q)
+                and -1 <= g <= n_gears):
+            return self           # the common case, checked at once; anything else: field by field
         for name in ("throttle", "brake", "clutch", "steering_wheel_angle", "steering_wheel_torque"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
