@@ -113,9 +113,13 @@ class PacingLoops:
         return [self.publishers]
 
     def _work_s(self):
-        """(s in Simulator.step, s publishing) so far, over every vehicle."""
+        """A function: (s in Simulator.step, s publishing) so far, over every vehicle."""
         sessions = getattr(self.session, "sessions", None) or [self.session]
-        return (sum(x.counters.physics_s for x in sessions), sum(p.publish_s for p in self.all_publishers()))
+        pubs = self.all_publishers()
+        if len(sessions) == 1 and len(pubs) == 1:
+            s, p = sessions[0], pubs[0]
+            return lambda: (s.counters.physics_s, p.publish_s)
+        return lambda: (sum(s.counters.physics_s for s in sessions), sum(p.publish_s for p in pubs))
 
     def _set_deferred(self, on):
         """Deferred publishing on or off (with a sender thread when ``publish_thread``);
@@ -278,6 +282,7 @@ class PacingLoops:
         self._state_sent_wall = None
         perf = time.perf_counter
         lt = self.lockstep_times = {"wait": 0.0, "advance": 0.0, "periods": 0, "physics": 0.0, "publish": 0.0}
+        work_s = self._work_s()
         while not s.stopped and ctx.ok():
             if s.paused:
                 self._hold()
@@ -299,11 +304,11 @@ class PacingLoops:
                 lt["wait"] += t0 - t_wait
                 self._step_request = False
                 st["ticks"] += 1
-                ph0, pu0 = self._work_s()
+                ph0, pu0 = work_s()
                 s.advance_period()                 # publishes the next period's state
                 t_wait = perf()
                 lt["advance"] += t_wait - t0
-                ph1, pu1 = self._work_s()
+                ph1, pu1 = work_s()
                 lt["physics"] += ph1 - ph0
                 lt["publish"] += pu1 - pu0
                 lt["periods"] += 1
