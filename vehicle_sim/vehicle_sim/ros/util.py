@@ -100,11 +100,14 @@ def bound_exit(exit_code=0, timeout=TEARDOWN_TIMEOUT):
     import sys
     import threading
 
+    who = f"[{os.path.basename(sys.argv[0] or 'node')}]"
+    guard_at = timeout + 0.1                 # after faulthandler's stacks
+
     def guard():
         import time
 
-        time.sleep(timeout + 0.1)            # after faulthandler's stacks
-        sys.stderr.write(f"[{os.path.basename(sys.argv[0] or 'node')}] teardown still running after {timeout:g} s: "
+        time.sleep(guard_at)
+        sys.stderr.write(f"{who} teardown still running after {timeout:g} s: "
                          f"exiting with code {exit_code} (the threads' stacks above)\n")
         sys.stderr.flush()
         os._exit(exit_code)
@@ -114,10 +117,9 @@ def bound_exit(exit_code=0, timeout=TEARDOWN_TIMEOUT):
         faulthandler.dump_traceback_later(timeout, exit=False, file=sys.stderr)
     except (AttributeError, OSError, ValueError, RuntimeError):
         pass                                 # no real file behind stderr: no stacks
-    _arm_exit_timer(timeout + 0.1 + _TIMER_MARGIN, exit_code,
-                    f"[{os.path.basename(sys.argv[0] or 'node')}] teardown still running after "
-                    f"{timeout + 0.1 + _TIMER_MARGIN:g} s, beyond the interpreter's reach: exiting with code "
-                    f"{exit_code} (libc's last error)")
+    last = guard_at + _TIMER_MARGIN
+    _arm_exit_timer(last, exit_code, f"{who} teardown still running after {last:g} s, beyond the interpreter's "
+                                     f"reach: exiting with code {exit_code} (libc's last error)")
     threading.Thread(target=guard, name="teardown-guard", daemon=True).start()
 
 
