@@ -203,26 +203,13 @@ def main(argv=None):
               f"driver_node: unexpected arguments {rest} (parameters go after --ros-args)")
         return 0 if rest[0] in ("-h", "--help") else 2
     rclpy.init(args=argv)
-    node, code = None, 0
-    try:
-        from vehicle_sim.config import driver as ctl
+    from vehicle_sim.config import driver as ctl
 
-        try:
-            node = DriverNode()
-        except (ctl.DriverConfigError, ValueError) as e:
-            print(f"driver_node: configuration error: {e}", file=sys.stderr)
-            code = 2
-            return code
-        except Exception:
-            if rosutil.stopped_during_start_up("driver_node"):
-                return 0
-            raise
+    def spin(node):
         node.spin()
         return 0
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        rosutil.shutdown_node(node.executor if node else None, node.node if node else None, code)
+
+    return rosutil.run_node_main("driver_node", DriverNode, (ctl.DriverConfigError, ValueError), spin)
 
 
 if __name__ == "__main__":

@@ -256,32 +256,15 @@ def main(argv=None):
 
     argv = sys.argv if argv is None else argv
     rclpy.init(args=argv)
-    node, code = None, 0
-    try:
-        try:
-            node = FleetNode()
-        except ConfigurationError as e:
-            print(f"fleet_node: configuration error: {e}", file=sys.stderr)
-            code = 2
-            return code
-        except Exception:
-            if rosutil.stopped_during_start_up("fleet_node"):
-                return 0
-            raise
-        code = node.run()
-        return code
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        if node is not None:
-            import contextlib
 
-            for u in node.units:
-                with contextlib.suppress(Exception):
-                    u.node.destroy_node()
-            rosutil.shutdown_node(node.executor, node.node, code)
-        else:
-            rosutil.shutdown_node(None, None, code)
+    def destroy_units(node):
+        import contextlib
+
+        for u in node.units:
+            with contextlib.suppress(Exception):
+                u.node.destroy_node()
+
+    return rosutil.run_node_main("fleet_node", FleetNode, ConfigurationError, FleetNode.run, destroy_units)
 
 
 if __name__ == "__main__":

@@ -449,24 +449,8 @@ def main(argv=None):
         print(f"sim_node: unexpected arguments {rest} (parameters go after --ros-args)", file=sys.stderr)
         return 2
     rclpy.init(args=argv)
-    node, code = None, 0
-    try:
-        try:
-            node = SimNode(args=None)
-        except ConfigurationError as e:
-            print(f"sim_node: configuration error: {e}", file=sys.stderr)
-            code = 2
-            return code
-        except Exception:
-            if rosutil.stopped_during_start_up("sim_node"):
-                return 0
-            raise
-        code = node.run()          # (its end waits for the readers: flush_acks)
-        return code
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        rosutil.shutdown_node(node.executor if node else None, node.node if node else None, code)
+    # (run's end waits for the readers: flush_acks)
+    return rosutil.run_node_main("sim_node", lambda: SimNode(args=None), ConfigurationError, SimNode.run)
 
 
 if __name__ == "__main__":

@@ -149,3 +149,33 @@ def shutdown_node(executor, node, exit_code=0, timeout=TEARDOWN_TIMEOUT):
             pass
         node.destroy_node()
     rclpy.try_shutdown()
+
+
+def run_node_main(name, build, config_errors, run, teardown=None):
+    """A node process's main after ``rclpy.init``: ``build()`` the node, ``run(node)``
+    (its exit code), then :func:`shutdown_node` of ``node.executor`` and ``node.node``
+    with that code (``teardown(node)`` first, when given). A configuration error
+    (``config_errors``) is reported and exits 2; a signal during construction
+    (:func:`stopped_during_start_up`) and Ctrl-C exit 0."""
+    import sys
+
+    node, code = None, 0
+    try:
+        try:
+            node = build()
+        except config_errors as e:
+            print(f"{name}: configuration error: {e}", file=sys.stderr)
+            code = 2
+            return code
+        except Exception:
+            if stopped_during_start_up(name):
+                return 0
+            raise
+        code = run(node)
+        return code
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        if node is not None and teardown is not None:
+            teardown(node)
+        shutdown_node(node.executor if node else None, node.node if node else None, code)
