@@ -157,15 +157,10 @@ class Publishers:
                         tap(self.topics[key][0], self.type_names[key], data, t_ns)
             self.publish_s += time.perf_counter() - t0
             return
-        if not self.deferred:          # pack them all, then send back to back (see pump)
-            pack = self.pack
-            msgs = [(key, pack[key](*v)) for key in PUBLISH_ORDER if (v := vals.get(key)) is not None]
-            for key, data in msgs:
-                self._send_timed(key, data, t_ns)
-            self.publish_s += time.perf_counter() - t0
-            return
         self._queue.extend([key, vals[key], t_ns, None] for key in PUBLISH_ORDER if vals.get(key) is not None)
         self.publish_s += time.perf_counter() - t0
+        if not self.deferred:
+            self.flush()
 
     def start_sender(self):
         """Deferred messages go to a sender thread from now on (False if it is unavailable)."""
@@ -190,7 +185,7 @@ class Publishers:
     def pump(self, until=None):
         """Pack and send queued messages, one at a time while ``time.monotonic()`` is
         before ``until`` (None: all of them). True when the queue is empty."""
-        q, pack = self._queue, self.pack
+        q, pack, emit = self._queue, self.pack, self.emit
         t0 = time.perf_counter()
         # pack them all first, then send back to back: a reader woken by the first message
         # is still awake for the next (a send to a sleeping reader process costs 30-80 us
@@ -202,19 +197,15 @@ class Publishers:
                 item[3] = pack[item[0]](*item[1])
         while q and q[0][3] is not None and (until is None or time.monotonic() < until):
             key, _, t_ns, data = q.popleft()
-            self._send_timed(key, data, t_ns)
+            t1 = time.perf_counter()
+            emit(key, data, t_ns)
+            t1 = time.perf_counter() - t1
+            if t1 > self.send_max_s:
+                self.send_max_s = t1
+            if t1 > 1e-3:
+                self.slow_sends += 1
         self.publish_s += time.perf_counter() - t0
         return not q
-
-    def _send_timed(self, key, data, t_ns):
-        """``emit``, with the longest send and the sends over 1 ms counted."""
-        t1 = time.perf_counter()
-        self.emit(key, data, t_ns)
-        t1 = time.perf_counter() - t1
-        if t1 > self.send_max_s:
-            self.send_max_s = t1
-        if t1 > 1e-3:
-            self.slow_sends += 1
 
     def flush(self):
         """Send every queued message now (wait for the sender thread to send its own)."""
