@@ -81,6 +81,7 @@ class TaskFollower:
         import rclpy
         from nav_msgs.msg import Odometry
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from vehicle_sim.ros.sim_params import PACED_DEPTH
         from vehicle_sim_msgs.msg import DriverCommand, DrivingTask
 
         self.context = context if context is not None else rclpy.get_default_context()
@@ -96,7 +97,9 @@ class TaskFollower:
         ns = p["namespace"].rstrip("/")
         reliable = dict(reliability=ReliabilityPolicy.RELIABLE)
         self.DriverCommand = DriverCommand
-        self.pub = node.create_publisher(DriverCommand, f"{ns}/command", QoSProfile(depth=100, **reliable))
+        # a history as deep as the simulator's in lockstep: a recorder of the commands that
+        # falls behind on a loaded machine finds them still there (driver_node does the same)
+        self.pub = node.create_publisher(DriverCommand, f"{ns}/command", QoSProfile(depth=PACED_DEPTH, **reliable))
         node.create_subscription(Odometry, f"{ns}/odom", self._on_odom, QoSProfile(depth=100, **reliable))
         node.create_subscription(DrivingTask, "/proving/task", self._on_task,
                                  QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL, **reliable))

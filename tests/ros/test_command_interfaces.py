@@ -88,6 +88,7 @@ def test_ackermann_in_lockstep_follows_the_speed_profile_and_the_circle_and_coun
     with RosTestEnv(ros_domain_id) as env:
         clock = env.subscribe("/clock", "rosgraph_msgs/msg/Clock")
         odom = env.subscribe(f"{NS}/odom", "nav_msgs/msg/Odometry", raw=True)
+        commands = env.subscribe(f"{NS}/command", "vehicle_sim_msgs/msg/DriverCommand", raw=True)
         pub = env.publisher(f"{NS}/ackermann_cmd", "ackermann_msgs/msg/AckermannDriveStamped")
         sim = env.sim(vehicle=car, mode="lockstep", command_interface="ackermann", duration=END,
                       lockstep_resend=0.05)
@@ -123,6 +124,11 @@ def test_ackermann_in_lockstep_follows_the_speed_profile_and_the_circle_and_coun
         assert s["setpoints_rejected"] == 3
         assert s["setpoint_rejected_fields"] == {"drive.speed": 1, "drive.steering_angle": 1, "drive.acceleration": 1}
         assert s["watchdog_engagements"] == 0
+        # the translated command of every period reached the topic's reader, once (from the
+        # first one it got: the node publishes once it has discovered the reader)
+        got = sorted(stamp_ns(m) for m in commands.messages)
+        assert got and len(got) == len(set(got))
+        assert got == sorted(a for a in answered if got[0] <= a < end), (len(got), len(answered))
         t, x, y, v, r = odom_arrays(odom)
         kinematic = wheelbase / math.tan(delta)
         check_run(t, x, y, v, r, kinematic, 0.10)

@@ -131,7 +131,7 @@ def configure(p, mode):
 class CommandInterface:
     """The set-point subscription and the low-level controller of one simulated car."""
 
-    def __init__(self, node, session, config, ns, command_topic, lockstep, log):
+    def __init__(self, node, session, config, ns, command_topic, lockstep, log, depth=10):
         from ..drivers.low_level import LowLevelController
         from ..drivers.low_level_setpoints import TwistToAckermann
         from ..sim.vehicle_data import controller_parameters
@@ -153,7 +153,9 @@ class CommandInterface:
         self.sub = node.create_subscription(message_class(config["type"]), self.topic, self._on_message,
                                             self._qos())
         self._DriverCommand = DriverCommand
-        self.cmd_pub = node.create_publisher(DriverCommand, command_topic, 10)
+        # the translated commands, as deep a history as the state topics' (``qos_depth``): in
+        # lockstep and fast a recorder of the topic that falls behind finds them still there
+        self.cmd_pub = node.create_publisher(DriverCommand, command_topic, depth)
         self.counters = {"received": 0, "rejected": 0, "stale": 0}
         self.rejected_by_field = Counter()
         self.last_rejection = ""

@@ -164,7 +164,8 @@ class SimNode(PacingLoops):
             from .command_interfaces import CommandInterface
 
             self.command_interface = CommandInterface(self.node, self.session, cfg.interface, cfg.ns,
-                                                      self.cmd_topic, cfg.mode == "lockstep", self.log)
+                                                      self.cmd_topic, cfg.mode == "lockstep", self.log,
+                                                      depth=cfg.qos_depth)
             self.cmd_topic = self.command_interface.topic
         self._setup_odom_fast()
         self.diagnostics = Diagnostics(self)
