@@ -15,7 +15,8 @@ from vehicle_sim.core.tires import models as tm
 from vehicle_sim.core.equilibrium import static_equilibrium
 from vehicle_sim.core.model import VehicleModel
 from vehicle_sim.proving import braking, iso4138, kc, performance
-from vehicle_sim.proving.stopping import stop_run
+from vehicle_sim.proving.result import Result
+from vehicle_sim.proving.stopping import _r13h, r13h_stopping_limit, stop_run
 from vehicle_sim.proving.lanechange import cone_hits, iso3888_2_layout
 from vehicle_sim.tools import cli
 
@@ -87,6 +88,31 @@ def test_threshold_braking_distance_and_mfdd_are_the_closed_forms_at_the_thresho
     assert stopping.value("stopping_distance_locked_m") < stopping.value("stopping_distance_m") * 1.5
     row = stopping.value("turn_braking")[0]
     assert row["deceleration"] == pytest.approx(_deceleration_closed_form(linear_car(), 0.2), rel=0.05)
+
+
+def test_r13h_type0_verdict_applies_the_limits_at_100_kmh_only():
+    """UN R13-H Annex 3, 2.1.1 (M1, engine disconnected): 0.1 v + 0.0060 v^2 = 70 m from
+    100 km/h and an MFDD of at least 6.43 m/s^2; an initial speed of at least 98 km/h."""
+    assert r13h_stopping_limit(100.0) == pytest.approx(70.0, abs=1e-12)
+
+    def verdict(speed_kmh, v0_kmh, dist, mfdd):
+        res = Result("braking", "car", {})
+        _r13h(res, speed_kmh, v0_kmh / 3.6, dist, mfdd)
+        return res.metrics["r13h_type0_pass"]
+
+    assert verdict(100.0, 99.9, 69.9, 6.44).value is True
+    assert verdict(100.0, 99.9, 70.1, 9.0).value is False
+    assert verdict(100.0, 99.9, 50.0, 6.42).value is False
+    slow = verdict(100.0, 97.9, 50.0, 9.0)
+    assert slow.value is None and "97.90 km/h" in slow.note
+    other = verdict(72.0, 72.0, 30.0, 9.0)
+    assert other.value is None and "72 km/h" in other.note
+
+
+def test_braking_reports_no_r13h_verdict_away_from_100_kmh_and_its_initial_speed(stopping):
+    assert stopping.value("r13h_type0_pass") is None
+    assert stopping.value("r13h_stopping_distance_limit_m") == pytest.approx(70.0)
+    assert stopping.value("initial_speed_kmh") == pytest.approx(72.0, abs=0.5)
 
 
 def _constant_power_car(power=60e3):

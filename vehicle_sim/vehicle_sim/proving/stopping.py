@@ -6,7 +6,11 @@ straight (``AxleTracker``). "With wheel lock": full pedal. "Without wheel lock":
 highest constant pedal at which no wheel locks (wheel speed below half the car's speed
 above 2 m/s), found by bisection (threshold braking; an ideal driver without ABS).
 Stopping distance from the pedal step; mean fully developed deceleration (UN R13-H)
-between 0.8 and 0.1 of the initial speed.
+between 0.8 and 0.1 of the initial speed. The verdict of UN R13-H's Type-0 test with
+the engine disconnected (Annex 3, 2.1.1, category M1: from 100 km/h, stopping distance
+at most 0.1 v + 0.0060 v^2 m with v in km/h, MFDD at least 6.43 m/s^2) is that of the
+run without wheel lock, the car's best stop without ABS; the regulation's limit on the
+pedal force (65-500 N) is not checked: the pedal here is a fraction of its travel.
 
 In a turn (ISO 7975): steady on a ``radius`` circle at ``turn_ay`` (the ISO 4138 driver),
 then the throttle is released, the clutch pressed and the brake pedal stepped to each
@@ -29,6 +33,18 @@ from .backend import CORNERS, Progress, Recorder, default_backend, drive, resolv
 from .lanechange import AxleTracker
 from .result import Figure, Panel, Result, Series
 from .steady import CircleDriver, gear_for_speed
+
+
+#: UN R13-H Annex 3, 2.1.1 (Type-0 test, engine disconnected, M1): the prescribed speed,
+#: the least initial speed (Annex 3, 1.1.2: 98 % of it) and the least MFDD
+R13H_SPEED_KMH = 100.0
+R13H_MIN_INITIAL_SHARE = 0.98
+R13H_MIN_MFDD = 6.43        # m/s^2
+
+
+def r13h_stopping_limit(v_kmh):
+    """UN R13-H Type-0 stopping-distance limit (m) at the prescribed speed ``v_kmh``."""
+    return 0.1 * v_kmh + 0.0060 * v_kmh * v_kmh
 
 
 def _locked(s):
@@ -67,10 +83,38 @@ def stop_run(backend, speed, pedal, *, lead=1.0, record=None):
     return rec, state["locked"]
 
 
-def _stop_metrics(rec, speed, lead):
+def _initial_speed(rec, lead):
+    """The speed when the pedal steps (m/s): R13-H's initial speed v0."""
+    return float(np.interp(lead, rec.array("t"), rec.array("speed")))
+
+
+def _stop_metrics(rec, lead):
+    """Stopping distance and time from the pedal step, and the MFDD between 0.8 and 0.1
+    of the initial speed (the measured one, as R13-H Annex 4 defines it)."""
     t, d, v = rec.array("t"), rec.array("distance"), rec.array("speed")
     dist, time = stopping_distance(t, d, v, lead, v_stop=0.05)
-    return dist, time, mean_fully_developed_deceleration(t, d, v, speed)
+    return dist, time, mean_fully_developed_deceleration(t, d, v, _initial_speed(rec, lead))
+
+
+def _r13h(res, speed_kmh, v0, dist, mfdd):
+    """The Type-0 verdict (UN R13-H, see the module's docstring) of one stop from the
+    commanded ``speed_kmh`` with initial speed ``v0`` (m/s)."""
+    limit = r13h_stopping_limit(R13H_SPEED_KMH)
+    what = (f"UN R13-H Type-0 (engine disconnected, M1): stop from {R13H_SPEED_KMH:g} km/h within "
+            f"{limit:g} m and MFDD at least {R13H_MIN_MFDD:g} m/s^2, without wheel lock (pedal force not checked)")
+    res.add("r13h_stopping_distance_limit_m", limit, "m", f"UN R13-H Type-0 limit 0.1 v + 0.0060 v^2 at "
+            f"v = {R13H_SPEED_KMH:g} km/h")
+    res.add("initial_speed_kmh", v0 * 3.6, "km/h", "speed when the brake pedal steps (threshold run)")
+    if speed_kmh != R13H_SPEED_KMH:
+        res.add("r13h_type0_pass", None, "", what, f"the test ran from {speed_kmh:g} km/h; R13-H prescribes "
+                f"{R13H_SPEED_KMH:g} km/h", summary=True)
+    elif v0 * 3.6 < R13H_MIN_INITIAL_SHARE * R13H_SPEED_KMH:
+        res.add("r13h_type0_pass", None, "", what, f"initial speed {v0 * 3.6:.2f} km/h below "
+                f"{R13H_MIN_INITIAL_SHARE:.0%} of the prescribed speed", summary=True)
+    else:
+        res.add("r13h_type0_pass", bool(dist <= limit and mfdd >= R13H_MIN_MFDD), "", what,
+                f"stopping distance {dist:.2f} m (limit {limit:g}), MFDD {mfdd:.2f} m/s^2 (at least "
+                f"{R13H_MIN_MFDD:g})", summary=True)
 
 
 def _yaw_inertia(vehicle):
@@ -90,7 +134,7 @@ def braking(vehicle, *, speed_kmh=100.0, bisection_steps=6, radius=100.0, turn_a
     speed, lead = speed_kmh / 3.6, 1.0
     out = Recorder()
     rec, locked = stop_run(bk, speed, 1.0, lead=lead)
-    d_lock, t_lock, mfdd_lock = _stop_metrics(rec, speed, lead)
+    d_lock, t_lock, mfdd_lock = _stop_metrics(rec, lead)
     prog(f"full pedal: {d_lock:.1f} m{' (wheels locked)' if locked else ''}", 1.0)
     lo, hi = 0.0, 1.0
     if not locked:
@@ -101,7 +145,7 @@ def braking(vehicle, *, speed_kmh=100.0, bisection_steps=6, radius=100.0, turn_a
         lo, hi = (lo, mid) if lk else (mid, hi)
         prog(f"threshold pedal in [{lo:.3f}, {hi:.3f}]", 1.0)
     rec_t, _ = stop_run(bk, speed, lo, lead=lead, record=lambda s, **kw: out(s, run=0, **kw))
-    d_thr, t_thr, mfdd_thr = _stop_metrics(rec_t, speed, lead)
+    d_thr, t_thr, mfdd_thr = _stop_metrics(rec_t, lead)
     stop_run(bk, speed, 1.0, lead=lead, record=lambda s, **kw: out(s, run=1, **kw))
     prog(f"threshold braking: {d_thr:.1f} m", 1.0)
     res.add("stopping_distance_m", d_thr, "m", f"from {speed_kmh:g} km/h without wheel lock (threshold pedal)",
@@ -112,6 +156,7 @@ def braking(vehicle, *, speed_kmh=100.0, bisection_steps=6, radius=100.0, turn_a
     res.add("stopping_distance_locked_m", d_lock, "m", f"from {speed_kmh:g} km/h at full pedal "
             f"({'wheels locked' if locked else 'no wheel locked'})", summary=True)
     res.add("mfdd_locked_m_per_s2", mfdd_lock, "m/s^2", "mean fully developed deceleration at full pedal")
+    _r13h(res, speed_kmh, _initial_speed(rec_t, lead), d_thr, mfdd_thr)
     _in_turn(res, bk, v, radius, turn_ay, turn_pedals, settle, prog, out)
     res.set_channels(out.channels(["run", "t", "distance", "speed", "ax", "ay", "yaw_rate", "brake", "swa"]
                                   + [f"spin_{c}" for c in CORNERS],
