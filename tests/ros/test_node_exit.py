@@ -128,3 +128,32 @@ def test_the_launchers_graph_is_closed_last_and_its_exit_is_bounded(ros_env):
     assert time.monotonic() - t0 < 40
     assert "teardown still running" in r.stderr and "exiting with code 4" in r.stderr
     assert "not reached" not in r.stdout
+
+
+def test_graceful_stop_stops_the_target_once_and_a_second_signal_interrupts():
+    import os
+    import signal
+
+    from vehicle_sim.ros.util import GracefulStop
+
+    class Target:
+        stops = 0
+
+        def stop(self):
+            self.stops += 1
+
+    old = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    try:
+        g = GracefulStop().install()
+        os.kill(os.getpid(), signal.SIGTERM)         # before the node is built: noted
+        time.sleep(0.05)
+        t = Target()
+        g.attach(t)
+        assert (g.name, t.stops, g.forced) == ("SIGTERM", 1, False)
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)
+        assert g.forced and t.stops == 1 and g.name == "SIGTERM"
+    finally:
+        signal.signal(signal.SIGINT, old[0])
+        signal.signal(signal.SIGTERM, old[1])

@@ -569,11 +569,12 @@ def _recorder_child(launch_pid):
     return None
 
 
-def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0, extra=()):
+def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0, extra=(), interrupt_after=None):
     """`vsim launch --strict-recording` of a lockstep run recording odom, imu, /tf and
     /clock, its recorder stopped (SIGSTOP: a process the scheduler starves) for ``stall_s``
     wall s from the start of the simulation (None: until the simulator has exited);
-    ``extra``: more arguments of vsim launch; (exit code, output, the simulator's summary,
+    ``extra``: more arguments of vsim launch; ``interrupt_after``: SIGINT to vsim launch
+    (Ctrl-C) that many wall s into the stall; (exit code, output, the simulator's summary,
     BagReader)."""
     sc = tmp_path / "stall.yaml"
     sc.write_text("name: stall\nvehicle: paper_double_wishbone\ninitial: {speed: 16.7, gear: 3}\n"
@@ -599,6 +600,9 @@ def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0, extra=(
         rec = _recorder_child(p.pid)
         assert rec is not None, "".join(lines)
         os.kill(rec, signal.SIGSTOP)
+        if interrupt_after is not None:
+            time.sleep(interrupt_after)
+            p.send_signal(signal.SIGINT)
         if stall_s is None:
             ended.wait(120)
         else:
@@ -636,6 +640,30 @@ def test_a_recorder_starved_for_seconds_in_lockstep_loses_nothing(ros_env, tmp_p
         assert len(stamps) == len(want) and np.array_equal(stamps, want), \
             f"{topic}: {len(stamps)} of {len(want)} periods recorded"
     # the launcher checked the file the same way (vehicle_sim.sim.streams)
+    assert "every message the simulator published on its 4 state streams" in log, log
+
+
+@pytest.mark.timeout(300)
+def test_ctrl_c_with_a_recorder_far_behind_loses_nothing_up_to_the_stop(ros_env, tmp_path):
+    """Ctrl-C to vsim launch while its recorder is stopped (SIGSTOP, 2 s) and so far behind:
+    the simulator stops at the next period with its context alive, waits for its readers
+    to acknowledge, and the launcher stops the recorder only once the simulator has exited.
+    The recording holds every period from 0 to the simulator's last instant, on each topic
+    (with rclpy's signal handler the simulator exited at once, and the recorder, signalled
+    with it, closed its file without the tail)."""
+    _need_launcher()
+    import numpy as np
+
+    code, log, summary, r = _launch_with_stalled_recorder(ros_env, tmp_path, 2.0, duration=60.0,
+                                                          interrupt_after=0.5)
+    assert code == 0, log                       # --strict-recording: the file is complete
+    assert summary["stopped_by"] == "SIGINT", summary
+    assert 0.0 < summary["sim_time"] < 60.0, summary
+    assert summary["unacknowledged_topics"] == [], log
+    want = np.arange(round(summary["sim_time"] * 100) + 1, dtype=np.int64) * 10_000_000
+    for topic in ("/vehicle/odom", "/vehicle/imu", "/tf", "/clock"):
+        stamps = np.unique(r.columns(topic)["stamp"])
+        assert np.array_equal(stamps, want), f"{topic}: {len(stamps)} of {len(want)} periods recorded"
     assert "every message the simulator published on its 4 state streams" in log, log
 
 

@@ -218,9 +218,15 @@ class FleetNode(PacingLoops):
     def exit_code(self):
         return max(u.session.exit_code for u in self.units)
 
-    def run(self):
+    def run(self, graceful=None):
+        """The fleet's loop; returns the exit code (``graceful``: as SimNode.run's)."""
         from rclpy.executors import ExternalShutdownException
 
+        graceful = graceful if graceful is not None else rosutil.GracefulStop()
+        started_stopped = graceful.signal is not None
+        if started_stopped:
+            print("fleet_node: stopped by a signal during start-up", file=sys.stderr, flush=True)
+        graceful.attach(self)
         self.init_pacing()
         for u in self.units:
             u.session.clear_counters()
@@ -235,12 +241,16 @@ class FleetNode(PacingLoops):
                                   for m, u in zip(self.fleet.members, self.units))
                       + f"), mode {self.mode}")
         try:
-            self.run_loop()
+            if not started_stopped:
+                self.run_loop()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
             self._account_wall(time.monotonic())
-            self.flush_acks()          # the readers have the final states before the node exits
+            self.stopped_by = graceful.name
+            if graceful.signal is not None and not started_stopped:
+                self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
+            self.finish_run(graceful)  # the readers have the final states before the node exits
             print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
         return self.exit_code
 
@@ -248,6 +258,7 @@ class FleetNode(PacingLoops):
         from .sim_diagnostics import summary
 
         return {"mode": self.mode, "sim_time": self.session.t_ns / NS_PER_S, "wall": self.run_wall(),
+                "stopped_by": getattr(self, "stopped_by", None),
                 "unacknowledged_topics": sorted(self.unacknowledged_topics),
                 "vehicles": {m.name: summary(u) for m, u in zip(self.fleet.members, self.units)}}
 
@@ -255,7 +266,10 @@ def main(argv=None):
     import rclpy
 
     argv = sys.argv if argv is None else argv
-    rclpy.init(args=argv)
+    from rclpy.signals import SignalHandlerOptions
+
+    graceful = rosutil.GracefulStop().install()       # (see sim_node.main)
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
 
     def destroy_units(node):
         import contextlib
@@ -264,7 +278,8 @@ def main(argv=None):
             with contextlib.suppress(Exception):
                 u.node.destroy_node()
 
-    return rosutil.run_node_main("fleet_node", FleetNode, ConfigurationError, FleetNode.run, destroy_units)
+    return rosutil.run_node_main("fleet_node", FleetNode, ConfigurationError, lambda node: node.run(graceful),
+                                 destroy_units)
 
 
 if __name__ == "__main__":

@@ -124,6 +124,7 @@ def summary(sim):
     sim_s = cn.simulated_ns / NS_PER_S
     lt = sim.lockstep_times
     return {"mode": cfg.mode, "sim_time": s.t_ns / NS_PER_S, "simulated": sim_s, "wall": wall,
+            "stopped_by": getattr(sim, "stopped_by", None),
             "real_time_factor": sim_s / wall if wall > 0 else None,
             "ticks": st["ticks"], "late_ticks": st["late_ticks"],
             "late_tick_fraction": st["late_ticks"] / st["ticks"] if st["ticks"] else 0.0,

@@ -159,6 +159,24 @@ class PacingLoops:
                     late.append(pub.topic_name)
         return late
 
+    def finish_run(self, graceful):
+        """The end of a run, with the context alive: the last diagnostics, then the wait for
+        the readers (:meth:`flush_acks`), left out after a second signal (``graceful``:
+        util.GracefulStop), which also cuts a wait short."""
+        if not self.context.ok() or graceful.forced:
+            return
+        try:
+            self._last_diagnostics()
+            self.flush_acks()
+        except KeyboardInterrupt:
+            self.log.warning(f"second {graceful.name}: exiting without waiting for the readers")
+
+    def _last_diagnostics(self):
+        import contextlib
+
+        with contextlib.suppress(Exception):
+            self.diagnostics.publish()
+
     def flush_acks(self):
         """At the end of a run: wait until reliable readers acknowledged the last messages
         (the parameter ``exit_ack_timeout`` s; automatic: ``EXIT_ACK_TIMEOUT`` s in lockstep

@@ -393,10 +393,17 @@ class SimNode(PacingLoops):
     def stop(self):
         self.session.stop()
 
-    def run(self):
-        """The physics loop; returns the exit code."""
+    def run(self, graceful=None):
+        """The physics loop; returns the exit code. ``graceful``: the process's
+        :class:`~vehicle_sim.ros.util.GracefulStop` (SIGINT/SIGTERM end the run at the next
+        period, and the exit below runs in full)."""
         from rclpy.executors import ExternalShutdownException
 
+        graceful = graceful if graceful is not None else rosutil.GracefulStop()
+        started_stopped = graceful.signal is not None
+        if started_stopped:
+            print("sim_node: stopped by a signal during start-up", file=sys.stderr, flush=True)
+        graceful.attach(self)
         self.init_pacing()
         self.session.clear_counters()
         self.session.paused = bool(self.p["start_paused"])
@@ -419,12 +426,13 @@ class SimNode(PacingLoops):
                       + f", namespace '{self.ns or '/'}', fast serialization "
                       f"{'on' if all(fast.values()) else 'partly off: ' + str(fast)}")
         try:
-            self.run_loop()
+            if not started_stopped:
+                self.run_loop()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except Exception:
-            # SIGINT/SIGTERM shut the context down from rclpy's signal handler, possibly in
-            # the middle of a publish ("publisher's context is invalid"): a clean stop
+            # a context shut down by someone else's signal handler (an in-process node),
+            # possibly in the middle of a publish ("publisher's context is invalid"): a stop
             if self.context.ok():
                 raise
         finally:
@@ -432,10 +440,10 @@ class SimNode(PacingLoops):
                 with contextlib.suppress(Exception):
                     self.foxglove.close()
             self._account_wall(time.monotonic())
-            if self.context.ok():
-                with contextlib.suppress(Exception):
-                    self.diagnostics.publish()
-                self.flush_acks()
+            self.stopped_by = graceful.name
+            if graceful.signal is not None and not started_stopped:
+                self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
+            self.finish_run(graceful)
             print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
         return self.exit_code
 
@@ -456,9 +464,14 @@ def main(argv=None):
     if rest:
         print(f"sim_node: unexpected arguments {rest} (parameters go after --ros-args)", file=sys.stderr)
         return 2
-    rclpy.init(args=argv)
-    # (run's end waits for the readers: flush_acks)
-    return rosutil.run_node_main("sim_node", lambda: SimNode(args=None), ConfigurationError, SimNode.run)
+    from rclpy.signals import SignalHandlerOptions
+
+    # SIGINT/SIGTERM stop the run, not the context: its end still publishes the last
+    # diagnostics and waits for the readers (flush_acks)
+    graceful = rosutil.GracefulStop().install()
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    return rosutil.run_node_main("sim_node", lambda: SimNode(args=None), ConfigurationError,
+                                 lambda node: node.run(graceful))
 
 
 if __name__ == "__main__":

@@ -38,6 +38,49 @@ def stopped_during_start_up(name, context=None):
     return True
 
 
+class GracefulStop:
+    """SIGINT and SIGTERM as a request to end a run cleanly, for a node whose loop checks
+    a stop flag (the simulator's: every period, at most ``sim_loops``' longest wait, 50 ms,
+    apart).
+
+    rclpy's own handler shuts the context down on the spot, so the node could neither
+    publish its last diagnostics nor wait for its readers to acknowledge what it sent: a
+    recorder behind it (lockstep and fast runs are paced by nothing but the simulator)
+    lost the messages not yet taken. Here the first signal calls ``target.stop()`` (the
+    run ends at the next period, and the node's exit path runs in full with the context
+    alive); a second one raises KeyboardInterrupt: the exit goes on without the wait.
+    :meth:`install` before ``rclpy.init(signal_handler_options=SignalHandlerOptions.NO)``;
+    :meth:`attach` the node once built (a signal during construction stops it then)."""
+
+    def __init__(self):
+        self.signal = None              # the first signal's number
+        self.forced = False             # a second signal came
+        self.target = None
+
+    def install(self):
+        signal.signal(signal.SIGINT, self._on_signal)
+        signal.signal(signal.SIGTERM, self._on_signal)
+        return self
+
+    def attach(self, target):
+        self.target = target
+        if self.signal is not None:
+            target.stop()
+
+    @property
+    def name(self):
+        return None if self.signal is None else signal.Signals(self.signal).name
+
+    def _on_signal(self, sig, frame):
+        if self.signal is None:
+            self.signal = sig
+            if self.target is not None:
+                self.target.stop()
+            return
+        self.forced = True
+        raise KeyboardInterrupt
+
+
 #: s a node's teardown may take before its process exits anyway (see shutdown_node)
 TEARDOWN_TIMEOUT = 5.0
 

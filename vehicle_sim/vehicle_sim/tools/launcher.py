@@ -6,8 +6,10 @@ scenario lists topics to record -- the recorder, and with ``--view`` the live Re
 (``vehicle_sim.tools.view``, which starts a viewer bound to 127.0.0.1), each as its own process in one ROS
 domain; once the driver (and recorder) are subscribed it resumes the simulator. It ends
 by itself when the simulator reaches the scenario's duration (simulation time), stopping
-the other nodes. Ctrl-C and SIGTERM are forwarded to every node; all are stopped cleanly
-(SIGINT, then SIGKILL after ``--stop-timeout``).
+the other nodes. Ctrl-C and SIGTERM are forwarded to the simulator and the drivers; the
+observers (recorder, view) are stopped once those have exited, so that the recording
+holds what the simulator sent up to its stop; all are stopped cleanly (SIGINT, then
+SIGKILL after ``--stop-timeout``).
 
 Exit status: 0 when the run ended normally (duration reached, or stopped by Ctrl-C /
 SIGTERM with every node exiting cleanly); 1 when a node died or failed (the message
@@ -30,21 +32,19 @@ recorder must stop and close its file on SIGINT and SIGTERM, exiting 0.
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
-import json
 import os
-import re
 import signal
-import subprocess
 import sys
-import threading
 import time
 
 from ..config import scenario as S
+from .launch_node import SIGNAMES, Node
+from .launch_node import describe_exit as _describe_exit
 
-SIGNAMES = {getattr(signal, n): n for n in dir(signal) if n.startswith("SIG") and not n.startswith("SIG_")}
 
+#: nodes that only watch the run: stopped after the others have exited (Launcher.stop_all)
+OBSERVERS = ("recorder", "view")
 
 #: exit status of a run that ended normally with an incomplete recording (--strict-recording)
 EXIT_INCOMPLETE_RECORDING = 4
@@ -56,81 +56,6 @@ LOCKSTEP_TIMEOUT_WITHOUT_DRIVER = 0.001
 #: acknowledge, so the simulator's exit wait for them (automatic: 10 s) would always run
 #: out; the recorder, which the wait is for, is checked after the run (check_recording)
 EXIT_ACK_TIMEOUT_WITHOUT_DRIVER = 2.0
-
-
-def _describe_exit(code):
-    if code is None:
-        return "running"
-    if code < 0:
-        return f"exit code {code} (killed by {SIGNAMES.get(-code, 'signal ' + str(-code))})"
-    return f"exit code {code}"
-
-
-def _die_with_parent():
-    """Child set-up: a new process group (Ctrl-C is forwarded, not duplicated) and
-    SIGTERM when the launcher itself dies."""
-    os.setpgrp()
-    with contextlib.suppress(Exception):
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
-
-
-#: the recorder's last line (vehicle_sim.ros.recorder.main)
-_RECORDED = re.compile(r"recorded \d+ messages to (.+?)(?: \(stopped by signal \d+\))?$")
-
-
-class Node:
-    """A supervised child process; its output is copied line by line with a prefix."""
-
-    def __init__(self, name, argv, env, out, log_dir=None):
-        self.name, self.argv = name, argv
-        self.log = open(os.path.join(log_dir, f"{name}.log"), "w") if log_dir else None
-        self.popen = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                      stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent, text=True,
-                                      bufsize=1)
-        self.lines = []
-        self.summary = None             # the node's "vehicle_sim summary:" JSON line, parsed
-        self.recorded = None            # a recorder's output file ("recorded N messages to FILE")
-        self._thread = threading.Thread(target=self._pump, args=(out,), daemon=True)
-        self._thread.start()
-
-    def _pump(self, out):
-        for line in self.popen.stdout:
-            self.lines.append(line)
-            if len(self.lines) > 200:
-                del self.lines[:100]
-            if line.startswith("vehicle_sim summary: "):
-                with contextlib.suppress(ValueError):
-                    self.summary = json.loads(line.split(": ", 1)[1])
-            m = _RECORDED.match(line.rstrip("\n"))
-            if m:
-                self.recorded = m.group(1)
-            if out is not None:
-                out.write(f"[{self.name}] {line}")
-                out.flush()
-            if self.log:
-                self.log.write(line)
-                self.log.flush()
-
-    def poll(self):
-        return self.popen.poll()
-
-    def signal(self, sig):
-        if self.popen.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(self.popen.pid, sig)
-
-    def wait(self, timeout):
-        try:
-            return self.popen.wait(timeout)
-        except subprocess.TimeoutExpired:
-            return None
-
-    def finish(self):
-        self._thread.join(timeout=2.0)
-        if self.log:
-            self.log.close()
 
 
 class Launcher:
@@ -173,11 +98,14 @@ class Launcher:
 
     # ---- signals
     def _on_signal(self, sig, frame):
-        if self._signal is not None:       # forwarded once; a second Ctrl-C is not repeated
+        """Forwarded once (a second Ctrl-C is not repeated), to every node but the
+        observers: they stop once the others have exited (``stop_all``)."""
+        if self._signal is not None:
             return
         self._signal = sig
         for n in self.nodes:
-            n.signal(sig)
+            if n.name not in OBSERVERS:
+                n.signal(sig)
 
     def install_signals(self):
         signal.signal(signal.SIGINT, self._on_signal)
@@ -185,17 +113,25 @@ class Launcher:
 
     # ---- stop
     def stop_all(self, sig=signal.SIGINT, except_=(), already_sent=False):
-        if not already_sent:       # a second SIGINT would interrupt the nodes' own clean-up
-            for n in self.nodes:
-                if n not in except_:
-                    n.signal(sig)
-        deadline = time.monotonic() + self.args.stop_timeout
-        for n in self.nodes:
-            left = max(0.1, deadline - time.monotonic())
-            if n.wait(left) is None:
-                self.say(f"{n.name} did not stop within {self.args.stop_timeout:g} s: SIGKILL")
-                n.signal(signal.SIGKILL)
-                n.wait(5.0)
+        """Stop every node with ``sig`` (SIGKILL for one still running ``--stop-timeout`` s
+        later): first the simulator and the drivers, then, once they have exited, the
+        observers (``OBSERVERS``), so that a recorder takes everything the simulator sent up
+        to its stop, its exit wait for its readers included. ``already_sent``: the first
+        wave had the signal (``_on_signal``)."""
+        first = [n for n in self.nodes if n.name not in OBSERVERS]
+        last = [n for n in self.nodes if n.name in OBSERVERS]
+        for wave, send in ((first, not already_sent), (last, True)):
+            if send:
+                for n in wave:
+                    if n not in except_:
+                        n.signal(sig)
+            deadline = time.monotonic() + self.args.stop_timeout
+            for n in wave:
+                left = max(0.1, deadline - time.monotonic())
+                if n.wait(left) is None:
+                    self.say(f"{n.name} did not stop within {self.args.stop_timeout:g} s: SIGKILL")
+                    n.signal(signal.SIGKILL)
+                    n.wait(5.0)
         for n in self.nodes:
             n.finish()
 
@@ -233,13 +169,23 @@ class Launcher:
             return None
         if d["rates"] is None or not d["streams"]:
             return None
-        # the recorder was subscribed before the simulation started; unless the run was
-        # stopped by a signal, it ran to its duration: each stream holds the whole run
-        end = d["rates"]["duration"] if self._signal is None else None
+        # the recorder was subscribed before the simulation started and is stopped after the
+        # simulator (stop_all): each stream holds the whole run, to its duration or, stopped
+        # by a signal, to the simulator's last instant (its summary's sim_time)
         problems = [x["summary"] for x in d["streams"] if not x["complete"]]
+        if self._signal is None:
+            end = d["rates"]["duration"]
+            short = [x for x in d["streams"] if x["complete"] and not x["whole_run"]]
+        else:
+            sim = next((n for n in self.nodes if n.name == "sim"), None)
+            end = ((sim.summary if sim is not None else None) or {}).get("sim_time")
+            r = d["rates"]
+            period = round(r["physics_rate"] / r["publish_rate"]) / r["physics_rate"]
+            short = [x for x in d["streams"] if end is not None and x["complete"]
+                     and (x["first_s"] > 0.0 or x["last_s"] < end - period - 1e-9)]
         if end:
             problems += [f"{x['name']}: {x['first_s']:.3f} to {x['last_s']:.3f} s of a run from 0 to {end:g} s"
-                         for x in d["streams"] if x["complete"] and not x["whole_run"]]
+                         for x in short]
         if not problems:
             self.say(f"recording {path}: every message the simulator published on its {len(d['streams'])} "
                      f"state streams")
