@@ -1,5 +1,6 @@
 """The minimal external controller of docs/ros_api.md drives the simulator in lockstep
-from another process (vsim sim + python docs/examples/minimal_controller.py)."""
+from another process (vsim sim + python docs/examples/minimal_controller.py), or from the
+simulator's own (vsim sim --component docs/examples/minimal_controller.py:Controller)."""
 
 import os
 import sys
@@ -10,15 +11,21 @@ from helpers_ros import REPO, scenario
 from vehicle_sim.testing import RosTestEnv, expect_all, stamp_s
 
 
+CONTROLLER = os.path.join(REPO, "docs", "examples", "minimal_controller.py")
+
+
 @pytest.mark.timeout(240)
-def test_minimal_external_controller_in_lockstep(ros_domain_id):
+@pytest.mark.parametrize("where", ["own_process", "composed"])
+def test_minimal_external_controller_in_lockstep(ros_domain_id, where):
     with RosTestEnv(ros_domain_id) as env:
         odom = env.subscribe("/vehicle/odom", "nav_msgs/msg/Odometry")
         cmd = env.subscribe("/vehicle/command", "vehicle_sim_msgs/msg/DriverCommand")
+        extra = ["--component", f"{CONTROLLER}:Controller"] if where == "composed" else []
         sim = env.start("vsim", [sys.executable, "-m", "vehicle_sim.cli", "sim", scenario("step_steer"),
                                  "--mode", "lockstep", "--duration", "3", "--paused", "-p", "initial.speed:=12.0",
-                                 "-p", "initial.y:=0.5"])
-        env.start("controller", [sys.executable, os.path.join(REPO, "docs", "examples", "minimal_controller.py")])
+                                 "-p", "initial.y:=0.5", *extra])
+        if where == "own_process":
+            env.start("controller", [sys.executable, CONTROLLER])
         # the 3 s run takes well under a second: it starts once this process's collectors
         # are matched with the simulator and the controller, or a loaded machine runs it
         # before they are (one collector once saw no message and no publisher, then the

@@ -511,9 +511,10 @@ def _without_resends(log_times, datas):
 
 @pytest.mark.timeout(400)
 def test_two_lockstep_recordings_are_byte_identical_on_every_topic(ros_env, tmp_path):
-    """The same lockstep scenario recorded twice (`vsim launch`, every topic): every topic
-    holds the same messages, byte for byte, at the same log times -- /tf_static too, whose
-    padding used to be uninitialised. (Lockstep re-sends the state of a period while its
+    """The same lockstep scenario recorded twice (`vsim launch`, every topic), once with the
+    driver in its own process and once in the simulator's (``--compose``, ros/container.py):
+    every topic holds the same messages, byte for byte, at the same log times -- /tf_static
+    too, whose padding used to be uninitialised. (Lockstep re-sends the state of a period while its
     command is late, lockstep_resend wall s; a re-send repeats the message before it byte
     for byte, and how many there are depends on wall time: they are compared once.)
     Diagnostics carry wall-clock figures (real-time
@@ -533,8 +534,9 @@ def test_two_lockstep_recordings_are_byte_identical_on_every_topic(ros_env, tmp_
     runs = []
     for i in range(2):
         out = tmp_path / f"run{i}.mcap"
-        code, log = _launch(ros_env, sc, out)
+        code, log = _launch(ros_env, sc, out, *(["--compose"] if i else []))
         assert code == 0, log
+        assert ("vehicle_sim.ros.container" in log) == bool(i), log
         runs.append(BagReader(out))
     a, b = runs
     assert set(a.topics) == set(b.topics) and "/tf_static" in a.topics and "/vehicle/command" in a.topics

@@ -238,9 +238,12 @@ class RosTestEnv:
         self.procs.append(p)
         return p
 
-    def sim(self, scenario=None, namespace="/vehicle", name="sim", peers=None, **params):
+    def sim(self, scenario=None, namespace="/vehicle", name="sim", peers=None, compose=(), **params):
         """The simulator node alone (``python -m vehicle_sim.sim_node``); keyword
         arguments become ``-p name:=value`` (use ``initial__x`` for ``initial.x``).
+        ``compose``: nodes run in the simulator's process, on its executor
+        (``vehicle_sim.ros.container``), each as (MODULE:CALLABLE, its ROS arguments), e.g.
+        ``[env.driver_component(scenario)]``: a lockstep run twice as fast, the same messages.
 
         Started paused (``start_paused=True``), its ``~/resume`` takes effect only once its
         publishers have matched this environment's collectors (those subscribed so far on
@@ -256,7 +259,24 @@ class RosTestEnv:
             params["resume_when_matched"] = self.match_spec(namespace, peers)
         for k, v in params.items():
             argv += ["-p", f"{k.replace('__', '.')}:={_ros_value(v)}"]
+        if compose:
+            argv = [sys.executable, "-m", "vehicle_sim.ros.container", *argv[3:]]
+            for spec, args in compose:
+                argv += ["--component", spec, *args]
         return self.start(name, argv)
+
+    def driver_component(self, scenario, namespace="/vehicle", name="driver", **params):
+        """The driver node of :meth:`driver` as a component of the simulator's process
+        (``sim(compose=[...])``)."""
+        return ("driver_nodes.driver_node:DriverNode", self._driver_args(scenario, namespace, name, params))
+
+    @staticmethod
+    def _driver_args(scenario, namespace, name, params):
+        args = ["--ros-args", "-r", f"__ns:={namespace}", "-r", f"__node:={name}",
+                "-p", f"scenario:={os.path.abspath(scenario)}"]
+        for k, v in params.items():
+            args += ["-p", f"{k.replace('__', '.')}:={_ros_value(v)}"]
+        return args
 
     def match_spec(self, namespace="/vehicle", peers=None):
         """``resume_when_matched`` for a simulator in ``namespace``: one match per collector
@@ -274,10 +294,8 @@ class RosTestEnv:
         return "'" + ",".join(f"{t}:{n}" for t, n in counts.items()) + "'"
 
     def driver(self, scenario, namespace="/vehicle", name="driver", **params):
-        argv = [sys.executable, "-m", "driver_nodes.driver_node", "--ros-args", "-r", f"__ns:={namespace}",
-                "-r", f"__node:={name}", "-p", f"scenario:={os.path.abspath(scenario)}"]
-        for k, v in params.items():
-            argv += ["-p", f"{k.replace('__', '.')}:={_ros_value(v)}"]
+        argv = [sys.executable, "-m", "driver_nodes.driver_node", *self._driver_args(scenario, namespace, name,
+                                                                                     params)]
         return self.start(name, argv)
 
     def launch(self, scenario, *args, name="launch", wait_for_collectors=True):

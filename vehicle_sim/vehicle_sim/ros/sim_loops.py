@@ -77,6 +77,7 @@ class PacingLoops:
         self._rebase = True
         self._state_sent_wall = self._period_wall = None
         self.unacknowledged_topics = set()
+        self.end_hooks = getattr(self, "end_hooks", [])    # called once the loop has ended (finish_run)
 
     # ------------------------------------------------------------------ wall time
     def _account_wall(self, now, running=True):
@@ -166,6 +167,8 @@ class PacingLoops:
         if not self.context.ok() or graceful.forced:
             return
         try:
+            for hook in self.end_hooks:      # (ros/container.py: its components' last callbacks)
+                hook()
             self._last_diagnostics()
             self.flush_acks()
         except KeyboardInterrupt:

@@ -75,6 +75,9 @@ def build_parser():
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--output", help="recording output path (default: the scenario's record.output)")
     p.add_argument("--driver-param", action="append", metavar="NAME:=VALUE", help="driver parameter")
+    p.add_argument("--compose", action="store_true",
+                   help="run the driver in the simulator's process (ROS composition: the same nodes and "
+                        "topics, in-process delivery; lockstep runs about twice as fast)")
     p.add_argument("--connect-timeout", type=float, default=60.0,
                    help="s to wait for the nodes to connect (default 60)")
     p.add_argument("--start-timeout", type=float, default=600.0,
@@ -107,6 +110,9 @@ def build_parser():
     common(p)
     p.add_argument("--vehicle", help="vehicle file or shipped vehicle name")
     p.add_argument("--paused", action="store_true", help="start paused (call <ns>/sim/resume)")
+    p.add_argument("--component", action="append", metavar="MODULE:CALLABLE",
+                   help="run this controller node in the simulator's process, on its executor (repeatable; "
+                        "MODULE may be a .py file; see vehicle_sim/ros/container.py)")
     p.set_defaults(func=cmd_sim)
 
     p = sub.add_parser("driver", help="the scenario's driver alone")

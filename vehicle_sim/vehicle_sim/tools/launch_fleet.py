@@ -39,6 +39,10 @@ def cmd_launch_fleet(args):
               f"per vehicle: run vsim record beside the fleet (its topics under {fl.members[0].namespace}, ...)",
               file=sys.stderr)
         return 2
+    if getattr(args, "compose", False):
+        print(f"vsim launch: --compose: {fl.name} is a fleet; its drivers run as processes of their own",
+              file=sys.stderr)
+        return 2
     L = Launcher(args)
     L.setup_domain()
     L.install_signals()

@@ -324,6 +324,13 @@ def _driver_argv(sc_path, ns, args):
     return argv
 
 
+def _composed_argv(sim_argv, driver_argv):
+    """The simulator with the driver as a component of its process (ros/container.py):
+    each keeps its own ROS arguments."""
+    return ([sys.executable, "-m", "vehicle_sim.ros.container", *sim_argv[3:],
+             "--component", "driver_nodes.driver_node:DriverNode", *driver_argv[3:]])
+
+
 def recorder_available():
     try:
         return importlib.util.find_spec("vehicle_sim.ros.recorder") is not None
@@ -416,7 +423,12 @@ def cmd_launch(args):
     if topics and not args.no_record and not with_recorder:
         L.say("scenario lists topics to record but vehicle_sim.recorder is not installed: not recording")
     L.mode, L.ns = mode, ns
-    if with_driver:
+    compose = with_driver and getattr(args, "compose", False)
+    if compose and getattr(args, "on_driver_exit", "stop") == "safe":
+        print("vsim launch: --on-driver-exit safe: with --compose the driver runs in the simulator's process "
+              "and cannot exit alone", file=sys.stderr)
+        return 2
+    if with_driver and not compose:
         L.on_exit["driver"] = getattr(args, "on_driver_exit", "stop") or "stop"
     L.setup_domain()
     L.install_signals()
@@ -440,8 +452,12 @@ def cmd_launch(args):
         gate = _match_counts(ns, needs + waits + rec_needs)
         if gate:
             args.param = [f"resume_when_matched:='{gate}'"] + args.param
-        sim = L.start("sim", _sim_argv(sc.path, ns, args, paused=True))
-        if with_driver:
+        if compose:
+            sim = L.start("sim", _composed_argv(_sim_argv(sc.path, ns, args, paused=True),
+                                                _driver_argv(sc.path, ns, args)))
+        else:
+            sim = L.start("sim", _sim_argv(sc.path, ns, args, paused=True))
+        if with_driver and not compose:
             L.start("driver", _driver_argv(sc.path, ns, args))
         if with_recorder:
             L.start("recorder", _recorder_argv(sc, ns, [_resolve_topic(ns, t) for t in topics],
@@ -506,7 +522,12 @@ def cmd_sim(args):
     L.setup_domain()
     L.install_signals()
     ns = args.namespace or (S.load(sc_path).namespace if sc_path else "/vehicle")
-    sim = L.start("sim", _sim_argv(sc_path, ns, args, paused=args.paused))
+    argv = _sim_argv(sc_path, ns, args, paused=args.paused)
+    if getattr(args, "component", None):          # controllers in its process (ros/container.py)
+        argv = [sys.executable, "-m", "vehicle_sim.ros.container", *argv[3:]]
+        for spec in args.component:
+            argv += ["--component", spec]
+    sim = L.start("sim", argv)
     try:
         return L.supervise(sim)
     finally:
