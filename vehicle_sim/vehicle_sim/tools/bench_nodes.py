@@ -29,7 +29,11 @@ SingleThreadedExecutor, so that the observer is not the bottleneck):
   ``lockstep_fraction_of_physics`` = the best lockstep real-time factor over the best
   physics-only one (the best of ``--lockstep-repeat`` runs each, as ``tools/bench.py``
   keeps the best run: the least disturbed). The simulator's own split of a control
-  period (physics, publishing, waiting for the command) is reported beside it.
+  period (physics, publishing, waiting for the command) is reported beside it. Each
+  round also runs the driver composed into the simulator's process (``vsim launch
+  --compose``, vehicle_sim.ros.container): ``lockstep_composed_*``, the same figures,
+  and ``*_physics_share_in_node``, the physics' share of the node's control period
+  within each run (free of the machine's drift between runs).
 
 Targets (issue #14): real-time factors 1.000 +- 0.002, late ratios <= 1.5, lockstep
 fraction of physics >= 0.6. ``make bench`` merges :func:`figures` into its JSON line;
@@ -153,14 +157,16 @@ def physics_only(duration, scenario=SCENARIO):
     return sim_s / session.counters.physics_s, sim_s / wall
 
 
-def lockstep_case(duration, control_rate=100.0, scenario=SCENARIO, collect=True):
-    """Lockstep with the driver node; ``collect``: odometry also collected in this process."""
+def lockstep_case(duration, control_rate=100.0, scenario=SCENARIO, collect=True, composed=False):
+    """Lockstep with the driver node; ``collect``: odometry also collected in this process;
+    ``composed``: the driver in the simulator's process (vehicle_sim.ros.container)."""
     with testing.RosTestEnv(executor="events") as env:
         odom = env.subscribe(topic_name("odom", NS), TOPICS["odom"].type, raw=True) if collect else None
+        comp = [env.driver_component(scenario, control_rate=float(control_rate))] if composed else []
         sim = env.sim(scenario, mode="lockstep", control_rate=float(control_rate),
                       publish_rate=float(control_rate), duration=float(duration), start_paused=True,
-                      peers={"odom": 1, "command": 1})
-        drv = env.driver(scenario, control_rate=float(control_rate))
+                      peers={"odom": 1, "command": 1}, compose=comp)
+        drv = None if composed else env.driver(scenario, control_rate=float(control_rate))
         env.wait_for(lambda: env.node.count_publishers(topic_name("command", NS)) >= 1, 60, "the driver's publisher")
         env.wait_for(lambda: env.node.count_subscribers(topic_name("odom", NS)) >= 1 + collect, 60,
                      "the subscriptions of odometry")
@@ -169,7 +175,8 @@ def lockstep_case(duration, control_rate=100.0, scenario=SCENARIO, collect=True)
         env.wait_for(lambda: sim.poll() is not None, 600, "the simulator to finish", check_processes=False)
         wall = time.monotonic() - t0
         s = _summary(sim)
-        drv.stop()
+        if drv is not None:
+            drv.stop()
         n = max(1, s["ticks"])
         res = {"control_rate": control_rate, "duration": duration, "real_time_factor": s["real_time_factor"],
                "wall": s["wall"], "wall_incl_shutdown": wall, "periods": s["ticks"],
@@ -191,16 +198,18 @@ def transport_floor(n=2000):
 
 def lockstep_figures(duration, repeat, collect=True, log=print):
     """Lockstep and physics-only runs in alternation; the best of each and their ratio."""
-    runs, phys = [], []
+    runs, phys, comp = [], [], []
     for _ in range(repeat):
         phys.append(physics_only(duration))
         runs.append(lockstep_case(duration, collect=collect))
-        r = runs[-1]
-        log(f"lockstep  external controller at 100 Hz, {duration:g} s simulated in {r['wall']:.2f} s: "
-            f"real-time factor {r['real_time_factor']:.2f}, {r['period_wall_ms']:.3f} ms per control period "
-            f"(physics {r['period_ms']['physics']:.3f}, publishing {r['period_ms']['publish']:.3f}, waiting for "
-            f"the command {r['period_ms']['wait']:.3f}); physics-only in this process: real-time factor "
-            f"{phys[-1][0]:.2f} (with the driver, no ROS: {phys[-1][1]:.2f})")
+        comp.append(lockstep_case(duration, collect=collect, composed=True))
+        for r, what in ((runs[-1], "external controller"), (comp[-1], "composed controller")):
+            log(f"lockstep  {what} at 100 Hz, {duration:g} s simulated in {r['wall']:.2f} s: "
+                f"real-time factor {r['real_time_factor']:.2f}, {r['period_wall_ms']:.3f} ms per control period "
+                f"(physics {r['period_ms']['physics']:.3f}, publishing {r['period_ms']['publish']:.3f}, waiting "
+                f"for the command {r['period_ms']['wait']:.3f})")
+        log(f"          physics-only in this process: real-time factor {phys[-1][0]:.2f} (with the driver, no "
+            f"ROS: {phys[-1][1]:.2f})")
     floor = transport_floor()
     log(f"transport floor: an odometry round trip between two rclpy processes takes {floor['median_ms']:.3f} ms "
         f"(median; mean {floor['mean_ms']:.3f}, p90 {floor['p90_ms']:.3f})")
@@ -221,6 +230,14 @@ def lockstep_figures(duration, repeat, collect=True, log=print):
     log(f"lockstep fraction of physics {fraction:.3f} (run by run: median {paired_median:.3f}, "
         f"{min(paired):.3f} to {max(paired):.3f}); with nothing but the bare round trip beyond the physics "
         f"({physics_ms:.3f} + {floor['median_ms']:.3f} ms) it would be {bound:.3f}")
+    best_comp = max(r["real_time_factor"] for r in comp)
+    comp_paired = statistics.median(r["real_time_factor"] / p[0] for r, p in zip(comp, phys))
+    # the physics' share of the node's control period, both inside one run (no drift between them)
+    comp_shares = [r["period_ms"]["physics"] / r["period_wall_ms"] for r in comp if r["period_ms"]["physics"]]
+    log(f"lockstep with the driver composed into the simulator's process (vsim launch --compose): fraction "
+        f"of physics {best_comp / best_phys:.3f} (run by run: median {comp_paired:.3f}); the physics' share of "
+        f"the node's control period: composed {max(comp_shares, default=0.0):.3f}, external "
+        f"{max(shares, default=0.0):.3f}")
     return {"lockstep_rtf": round(best, 3), "lockstep_fraction_of_physics": round(fraction, 3),
             "lockstep_physics_rtf": round(best_phys, 3),
             "lockstep_fraction_paired_median": round(paired_median, 3),
@@ -229,6 +246,11 @@ def lockstep_figures(duration, repeat, collect=True, log=print):
             "lockstep_physics_runs": [round(p[0], 3) for p in phys],
             "lockstep_period_ms": {k: round(min(r["period_ms"][k] for r in runs), 4)
                                    for k in ("physics", "publish", "wait")},
+            "lockstep_composed_rtf": round(best_comp, 3),
+            "lockstep_composed_fraction_of_physics": round(best_comp / best_phys, 3),
+            "lockstep_composed_fraction_paired_median": round(comp_paired, 3),
+            "lockstep_composed_runs": [round(r["real_time_factor"], 3) for r in comp],
+            "lockstep_composed_physics_share_in_node": round(max(comp_shares), 3) if comp_shares else None,
             "lockstep_collector": collect,
             "lockstep_transport_floor_ms": round(floor["median_ms"], 4),
             "lockstep_fraction_transport_bound": round(bound, 3)}
