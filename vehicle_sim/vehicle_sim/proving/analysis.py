@@ -206,7 +206,7 @@ def stopping_distance(t, s, v, t_start, v_stop=0.01):
 
 
 def mean_fully_developed_deceleration(t, s, v, v0):
-    """MFDD (UN R13-H Annex 4): (v_b^2 - v_e^2) / (2 (s_e - s_b)) between v_b = 0.8 v0
+    """MFDD (UN R13-H Annex 3, 1.1.2): (v_b^2 - v_e^2) / (2 (s_e - s_b)) between v_b = 0.8 v0
     and v_e = 0.1 v0 (SI units: m/s^2); s is the distance travelled."""
     t, s, v = (np.asarray(a, float) for a in (t, s, v))
     vb, ve = 0.8 * v0, 0.1 * v0

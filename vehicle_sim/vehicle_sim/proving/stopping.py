@@ -90,7 +90,7 @@ def _initial_speed(rec, lead):
 
 def _stop_metrics(rec, lead):
     """Stopping distance and time from the pedal step, and the MFDD between 0.8 and 0.1
-    of the initial speed (the measured one, as R13-H Annex 4 defines it)."""
+    of the initial speed (the measured one, as R13-H Annex 3, 1.1.2 defines it)."""
     t, d, v = rec.array("t"), rec.array("distance"), rec.array("speed")
     dist, time = stopping_distance(t, d, v, lead, v_stop=0.05)
     return dist, time, mean_fully_developed_deceleration(t, d, v, _initial_speed(rec, lead))
@@ -108,6 +108,9 @@ def _r13h(res, speed_kmh, v0, dist, mfdd):
     if speed_kmh != R13H_SPEED_KMH:
         res.add("r13h_type0_pass", None, "", what, f"the test ran from {speed_kmh:g} km/h; R13-H prescribes "
                 f"{R13H_SPEED_KMH:g} km/h", summary=True)
+    elif not (math.isfinite(dist) and math.isfinite(mfdd)):
+        res.add("r13h_type0_pass", None, "", what, f"the stop without wheel lock has no stopping distance or "
+                f"MFDD ({dist:g} m, {mfdd:g} m/s^2)", summary=True)
     elif v0 * 3.6 < R13H_MIN_INITIAL_SHARE * R13H_SPEED_KMH:
         res.add("r13h_type0_pass", None, "", what, f"initial speed {v0 * 3.6:.2f} km/h below "
                 f"{R13H_MIN_INITIAL_SHARE:.0%} of the prescribed speed", summary=True)
