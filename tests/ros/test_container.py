@@ -38,6 +38,9 @@ def test_a_component_that_cannot_be_loaded_or_configured_is_a_configuration_erro
     assert "component 'no_such_module:Node': cannot import no_such_module" in r.stderr
     r = _container(ros_env, "--component", "driver_nodes.driver_node")
     assert r.returncode == 2 and "expected MODULE:CALLABLE" in r.stderr
+    r = _container(ros_env, "--compnent", "driver_nodes.driver_node:DriverNode")
+    assert r.returncode == 2
+    assert "unexpected arguments ['--compnent', 'driver_nodes.driver_node:DriverNode'] for the simulator" in r.stderr
     sc = scenario("step_steer")
     r = _container(ros_env, "--ros-args", "-p", f"scenario:={sc}", "--component",
                    "driver_nodes.driver_node:DriverNode", "--ros-args", "-p", f"scenario:={sc}",
@@ -47,7 +50,8 @@ def test_a_component_that_cannot_be_loaded_or_configured_is_a_configuration_erro
 
 
 #: a user's lockstep controller: an rclpy Node answering each state with a command stamped
-#: with the state's stamp (constant throttle, straight ahead)
+#: with the state's stamp (constant throttle, straight ahead), on relative topic names (the
+#: container's --namespace puts them in the simulator's)
 USER_CONTROLLER = textwrap.dedent('''
     from nav_msgs.msg import Odometry
     from rclpy.node import Node
@@ -59,8 +63,8 @@ USER_CONTROLLER = textwrap.dedent('''
         def __init__(self, context=None, args=None):
             super().__init__("my_controller", context=context, cli_args=args)
             qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-            self.pub = self.create_publisher(DriverCommand, "/vehicle/command", qos)
-            self.create_subscription(Odometry, "/vehicle/odom", self.on_odom, qos)
+            self.pub = self.create_publisher(DriverCommand, "command", qos)     # (in the namespace)
+            self.create_subscription(Odometry, "odom", self.on_odom, qos)
             self.answered = set()
 
         def on_odom(self, m):
@@ -96,8 +100,31 @@ def test_a_users_rclpy_node_drives_the_simulator_in_lockstep_from_its_process(ro
 
 @pytest.mark.parametrize("args,message", [
     (["step_steer", "--compose", "--on-driver-exit", "safe"], "with --compose the driver runs in the simulator's"),
-    (["two_cars", "--compose"], "two_cars is a fleet; its drivers run as processes of their own")])
+    (["two_cars", "--compose"], "--compose is not supported for a fleet (two_cars)"),
+    (["step_steer", "--compose", "--no-driver"], "--compose: --no-driver: nothing to run in the simulator's")])
 def test_launch_refuses_compose_where_the_driver_must_be_a_process_of_its_own(ros_env, args, message):
     r = subprocess.run([sys.executable, "-m", "vehicle_sim.cli", "launch", *args], capture_output=True, text=True,
                        timeout=120, env=ros_env)
     assert r.returncode == 2 and message in r.stderr, r.stdout + r.stderr
+
+
+#: a component whose callback fails at t = 0.5 s
+FAILING_CONTROLLER = USER_CONTROLLER.replace("""        self.answered.add(t)""", """        self.answered.add(t)
+        if t == (0, 500000000):
+            raise RuntimeError("controller bug at 0.5 s")""")
+assert FAILING_CONTROLLER != USER_CONTROLLER
+
+
+@pytest.mark.timeout(180)
+def test_an_exception_in_a_component_ends_the_run_with_the_summary_and_exit_1(ros_domain_id, tmp_path):
+    (tmp_path / "my_controller.py").write_text(FAILING_CONTROLLER)
+    with RosTestEnv(ros_domain_id) as env:
+        env.env["PYTHONPATH"] = f"{tmp_path}:{env.env.get('PYTHONPATH', '')}"
+        sim = env.sim(None, mode="lockstep", duration=2.0, initial__speed=10.0, initial__gear=3,
+                      compose=[("my_controller:Constant", [])])
+        env.wait_for(lambda: sim.poll() is not None, 120, "the run's end", check_processes=False)
+        out = sim.output()
+        assert sim.poll() == 1, out
+        assert "RuntimeError: controller bug at 0.5 s" in out
+        line = [ln for ln in out.splitlines() if ln.startswith("vehicle_sim summary: ")][-1]
+        assert json.loads(line.split(": ", 1)[1])["sim_time"] == pytest.approx(0.5), line

@@ -4,6 +4,7 @@ cars is byte-identical; both advance together (the same stamps), one /clock; eac
 is where its own driver takes it."""
 
 import json
+import signal
 import sys
 import tempfile
 
@@ -122,3 +123,21 @@ def test_vsim_launch_runs_a_scenario_with_several_vehicles_and_their_drivers(ros
         assert summary["sim_time"] == pytest.approx(2.0)
         assert {k: v["commands_received"] >= 199 for k, v in summary["vehicles"].items()} == \
             {"car1": True, "car2": True}
+
+
+@pytest.mark.timeout(300)
+def test_ctrl_c_stops_a_fleet_cleanly_with_its_summary(ros_domain_id):
+    """SIGINT to vsim launch of a fleet (no duration): the fleet node stops at the next
+    period with its context alive, prints its summary (stopped_by) and exits 0, as do the
+    drivers."""
+    with RosTestEnv(ros_domain_id) as env:
+        clock = env.subscribe("/clock", "rosgraph_msgs/msg/Clock")
+        launch = env.launch(SCENARIO, "--progress", "0", "--duration", "0", wait_for_collectors=False)
+        env.wait_for(lambda: len(clock) and stamp_ns(clock.last()) >= 1_000_000_000, 240, "1 s of the run")
+        launch.signal(signal.SIGINT)
+        assert launch.wait(60) == 0, launch.tail(40)
+        out = launch.output()
+        assert "Traceback" not in out and "SIGKILL" not in out, out
+        summary = summary_of(launch)
+        assert summary["stopped_by"] == "SIGINT" and summary["sim_time"] >= 1.0, summary
+        assert "vsim: done: sim exit code 0" in out

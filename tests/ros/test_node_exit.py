@@ -142,18 +142,34 @@ def test_graceful_stop_stops_the_target_once_and_a_second_signal_interrupts():
         def stop(self):
             self.stops += 1
 
+    class Broken:
+        def stop(self):
+            raise AttributeError("no stop")
+
+    def deliver(sig):
+        os.kill(os.getpid(), sig)
+        time.sleep(0.5)
+
     old = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     try:
         g = GracefulStop().install()
-        os.kill(os.getpid(), signal.SIGTERM)         # before the node is built: noted
-        time.sleep(0.05)
+        with pytest.raises(KeyboardInterrupt):       # before the node is built: nothing to finish
+            deliver(signal.SIGTERM)
+        assert g.signal is None
         t = Target()
         g.attach(t)
+        deliver(signal.SIGTERM)
         assert (g.name, t.stops, g.forced) == ("SIGTERM", 1, False)
         with pytest.raises(KeyboardInterrupt):
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.5)
+            deliver(signal.SIGINT)
         assert g.forced and t.stops == 1 and g.name == "SIGTERM"
+        g.disarm()
+        deliver(signal.SIGINT)                        # ignored from now on
+        b = GracefulStop().install()
+        b.attach(Broken())
+        with pytest.raises(KeyboardInterrupt):       # a stop that fails: the hard way
+            deliver(signal.SIGINT)
+        assert b.forced
     finally:
         signal.signal(signal.SIGINT, old[0])
         signal.signal(signal.SIGTERM, old[1])

@@ -1,11 +1,15 @@
 """The simulator and its controllers in one process (ROS composition), for lockstep speed.
 
-    python -m vehicle_sim.ros.container --ros-args -r __ns:=/vehicle -p scenario:=S.yaml \\
-        --component driver_nodes.driver_node:DriverNode --ros-args -r __ns:=/vehicle -p scenario:=S.yaml
+    python -m vehicle_sim.ros.container [--namespace NS] --ros-args -r __ns:=/vehicle \\
+        -p scenario:=S.yaml --component driver_nodes.driver_node:DriverNode \\
+        --ros-args -r __ns:=/vehicle -p scenario:=S.yaml
 
 The arguments before the first ``--component`` are the simulator's (as for
 ``vehicle_sim.ros.sim_node``); each ``--component MODULE:CALLABLE`` is followed by that
-node's own ``--ros-args``. ``vsim launch --compose`` starts the scenario's driver this way.
+node's own ``--ros-args``. ``--namespace NS`` is every node's namespace unless its own
+arguments say otherwise (a ROS argument of the whole process: also for a component that
+takes no arguments). ``vsim launch --compose`` starts the scenario's driver this way,
+``vsim sim --component`` the components it is given, in the scenario's namespace.
 
 Every node keeps its name, parameters and topics, and they talk through the same topics as
 in separate processes: a recorder, a test or ``ros2 topic echo`` sees the same graph. What
@@ -21,8 +25,9 @@ A component is a callable ``CALLABLE(context=..., args=[...])`` returning an rcl
 an object with one as ``.node`` (``driver_nodes.driver_node.DriverNode``,
 ``driver_nodes.task_follower.TaskFollower``), or an rclpy Node class whose constructor
 takes no arguments (``docs/examples/minimal_controller.py:Controller``: MODULE may be a
-``.py`` file); an executor of its own (``.executor``) is left unused. Its callbacks run inside the simulator's loop: an exception in one ends the
-run (the simulator's summary, exit 1), and a callback that blocks holds the simulation.
+``.py`` file); an executor of its own (``.executor``) is left unused. Its callbacks run
+inside the simulator's loop: an exception in one ends the run (the simulator's summary,
+exit 1), and a callback that blocks holds the simulation.
 
 Signals: as ``sim_node`` (SIGINT/SIGTERM end the run at the next period, a second one
 without the wait for the readers). Exit codes: the simulator's; 2 for a configuration
@@ -40,6 +45,8 @@ from . import util as rosutil
 COMPONENT = "--component"
 #: wall s the components' last callbacks get once the run has ended (Container._drain)
 DRAIN_S = 0.05
+#: every node's own writers, not waited for at the end of a run
+NOT_WAITED = ("/rosout", "/parameter_events")
 
 
 class ContainerError(ValueError):
@@ -48,7 +55,10 @@ class ContainerError(ValueError):
 
 def split_args(argv):
     """(the simulator's arguments, [(MODULE:CALLABLE, its arguments), ...]) of the command
-    line after the program name."""
+    line after the program name (and ``--namespace NS``); arguments that are not ROS
+    arguments are an error naming them."""
+    from rclpy.utilities import remove_ros_args
+
     groups, spec, cur = [], None, []
     for a in argv:
         if a == COMPONENT:
@@ -61,6 +71,11 @@ def split_args(argv):
     groups.append((spec, cur))
     if any(s == "" for s, _ in groups):
         raise ContainerError(f"{COMPONENT} needs MODULE:CALLABLE after it")
+    for spec, args in groups:
+        rest = remove_ros_args(["x", *args])[1:]
+        if rest:
+            whose = f"component {spec!r}" if spec else "the simulator"
+            raise ContainerError(f"unexpected arguments {rest} for {whose} (ROS arguments go after --ros-args)")
     return groups[0][1], groups[1:]
 
 
@@ -75,8 +90,8 @@ def load(spec):
             obj = _import_file(module)
         else:
             obj = importlib.import_module(module)
-    except (ImportError, OSError) as e:
-        raise ContainerError(f"component {spec!r}: cannot import {module}: {e}") from None
+    except Exception as e:  # noqa: BLE001 - any error of the module's own code, named
+        raise ContainerError(f"component {spec!r}: cannot import {module}: {type(e).__name__}: {e}") from None
     for part in attr.split("."):
         if not hasattr(obj, part):
             raise ContainerError(f"component {spec!r}: {module} has no {attr}")
@@ -101,22 +116,32 @@ def _import_file(path):
 
 
 def build(spec, factory, context, args):
-    """``factory(context=, args=)``; a factory that takes neither (an rclpy Node subclass
-    whose ``__init__`` takes no arguments, e.g. docs/examples/minimal_controller.py)
-    is called without: its node is on the default context, the container's."""
+    """``factory(context=..., args=[...])``, or ``factory()`` for one whose parameters name
+    neither (an rclpy Node subclass whose ``__init__`` takes no arguments, e.g.
+    docs/examples/minimal_controller.py: its node is on the default context, the
+    container's, and takes the process's ROS arguments: ``--namespace``)."""
     import inspect
 
     try:
         params = inspect.signature(factory).parameters
     except (TypeError, ValueError):
         params = {}
-    takes = lambda n: n in params or any(p.kind is p.VAR_KEYWORD for p in params.values())  # noqa: E731
-    if takes("context") and takes("args"):
-        return factory(context=context, args=args or None)
-    if args:
+    named = {n for n in ("context", "args") if n in params}
+    if named == {"context", "args"}:
+        kw = {"context": context, "args": args or None}
+    elif named:
+        missing = ({"context", "args"} - named).pop()
+        raise ContainerError(f"component {spec!r} takes {named.pop()!r} but not {missing!r}: a component is "
+                             f"called as CALLABLE(context=..., args=[...]) or CALLABLE()")
+    elif args:
         raise ContainerError(f"component {spec!r} takes no context and args: its ROS arguments {args} cannot "
-                             f"be given to it")
-    return factory()
+                             f"be given to it (--namespace applies to it)")
+    else:
+        kw = {}
+    try:
+        return factory(**kw)
+    except TypeError as e:
+        raise ContainerError(f"component {spec!r}: {e}") from None
 
 
 def node_of(component):
@@ -154,6 +179,10 @@ class Container:
                 own.remove_node(node)
             self.executor.add_node(node)
         self.sim.end_hooks = [self._drain]
+        # the end of the run waits for the components' readers too (a composed driver's
+        # last commands reach a recorder as a separate driver's do)
+        self.sim.extra_acked_publishers = [pub for _, _, node in self.components for pub in node.publishers
+                                           if pub.topic_name not in NOT_WAITED]
         self.sim.log.info(f"container: the simulator with {', '.join(s for s, _, _ in self.components) or 'no'} "
                           f"component{'s' if len(self.components) != 1 else ''} on its executor")
 
@@ -197,14 +226,22 @@ def main(argv=None):
     if any(a in ("-h", "--help") for a in argv[1:2]):
         print(__doc__)
         return 0
+    rest, ns = argv[1:], None
+    if rest[:1] == ["--namespace"]:
+        if len(rest) < 2:
+            print("container: --namespace needs NS", file=sys.stderr)
+            return 2
+        ns, rest = rest[1], rest[2:]
     try:
-        sim_args, components = split_args(argv[1:])
+        sim_args, components = split_args(rest)
     except ContainerError as e:
         print(f"container: {e}", file=sys.stderr)
         return 2
     graceful = rosutil.GracefulStop().install()        # (see sim_node.main)
-    # no process-wide ROS arguments: each node has its own (rclpy.init's default is sys.argv)
-    rclpy.init(args=argv[:1], signal_handler_options=SignalHandlerOptions.NO)
+    # the process's ROS arguments: the namespace only (each node has its own; rclpy.init's
+    # default would be sys.argv)
+    process_args = argv[:1] + (["--ros-args", "-r", f"__ns:={ns}"] if ns else [])
+    rclpy.init(args=process_args, signal_handler_options=SignalHandlerOptions.NO)
     errors = (ConfigurationError, ContainerError, ctl.DriverConfigError, ValueError)   # (as driver_node)
     return rosutil.run_node_main("container", lambda: Container(sim_args, components), errors,
                                  lambda c: c.run(graceful), Container.destroy_components)

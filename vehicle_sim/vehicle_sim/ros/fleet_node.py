@@ -123,6 +123,10 @@ class _GroupDiagnostics:
         for u in self.units:
             u.diagnostics.start(now)
 
+    def publish(self):
+        for u in self.units:
+            u.diagnostics.publish()
+
 
 class _ResumeAtOnce:
     """The fleet's ~/resume takes effect at once: its launcher (tools/launch_fleet.py) waits
@@ -218,14 +222,15 @@ class FleetNode(PacingLoops):
     def exit_code(self):
         return max(u.session.exit_code for u in self.units)
 
+    def stop(self):
+        """End the run at the next period (every vehicle's)."""
+        self.session.stop()
+
     def run(self, graceful=None):
         """The fleet's loop; returns the exit code (``graceful``: as SimNode.run's)."""
         from rclpy.executors import ExternalShutdownException
 
         graceful = graceful if graceful is not None else rosutil.GracefulStop()
-        started_stopped = graceful.signal is not None
-        if started_stopped:
-            print("fleet_node: stopped by a signal during start-up", file=sys.stderr, flush=True)
         graceful.attach(self)
         self.init_pacing()
         for u in self.units:
@@ -241,16 +246,19 @@ class FleetNode(PacingLoops):
                                   for m, u in zip(self.fleet.members, self.units))
                       + f"), mode {self.mode}")
         try:
-            if not started_stopped:
-                self.run_loop()
+            self.run_loop()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
-            self._account_wall(time.monotonic())
-            self.stopped_by = graceful.name
-            if graceful.signal is not None and not started_stopped:
-                self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
-            self.finish_run(graceful)  # the readers have the final states before the node exits
+            try:
+                self._account_wall(time.monotonic())
+                self.stopped_by = graceful.name
+                if graceful.signal is not None:
+                    self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
+                self.finish_run(graceful)  # the readers have the final states before the node exits
+            except KeyboardInterrupt:     # (as SimNode.run)
+                graceful.forced = True
+            graceful.disarm()
             print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
         return self.exit_code
 

@@ -243,7 +243,8 @@ class RosTestEnv:
         arguments become ``-p name:=value`` (use ``initial__x`` for ``initial.x``).
         ``compose``: nodes run in the simulator's process, on its executor
         (``vehicle_sim.ros.container``), each as (MODULE:CALLABLE, its ROS arguments), e.g.
-        ``[env.driver_component(scenario)]``: a lockstep run twice as fast, the same messages.
+        ``[env.driver_component(scenario)]``: the same messages, a lockstep run about 1.25x as
+        fast.
 
         Started paused (``start_paused=True``), its ``~/resume`` takes effect only once its
         publishers have matched this environment's collectors (those subscribed so far on
@@ -260,7 +261,7 @@ class RosTestEnv:
         for k, v in params.items():
             argv += ["-p", f"{k.replace('__', '.')}:={_ros_value(v)}"]
         if compose:
-            argv = [sys.executable, "-m", "vehicle_sim.ros.container", *argv[3:]]
+            argv = [sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", namespace, *argv[3:]]
             for spec, args in compose:
                 argv += ["--component", spec, *args]
         return self.start(name, argv)

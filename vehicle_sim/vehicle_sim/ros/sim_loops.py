@@ -42,6 +42,8 @@ PUMP_MARGIN = 0.3
 EXIT_ACK_TIMEOUT = 10.0
 #: realtime: the same (the wall clock paces the run: readers keep up)
 EXIT_ACK_TIMEOUT_REALTIME = 1.0
+#: wall s of one wait for acknowledgements (a second signal is handled between two)
+ACK_SLICE = 0.1
 
 
 class PacingLoops:
@@ -149,16 +151,31 @@ class PacingLoops:
 
         end = time.monotonic() + timeout
         late = []
-        for p in self.all_publishers():
-            for pub in p.pub.values():
+        for pub in self.acked_publishers():
+            while True:
+                # in slices: the wait is one blocking C call, and a second signal's Python
+                # handler runs only once it returns
                 left = max(0.0, end - time.monotonic())
                 try:
-                    ok = pub.wait_for_all_acked(Duration(nanoseconds=int(left * NS_PER_S)))
+                    ok = pub.wait_for_all_acked(Duration(nanoseconds=int(min(left, ACK_SLICE) * NS_PER_S)))
                 except Exception:  # noqa: BLE001 - a publisher being torn down: nothing to wait for
-                    continue
-                if not ok:
-                    late.append(pub.topic_name)
+                    ok = True
+                if ok or left <= ACK_SLICE:
+                    break
+            if not ok:
+                late.append(pub.topic_name)
         return late
+
+    def acked_publishers(self):
+        """The writers whose readers the end of a run waits for: the state topics', the
+        translated commands' (command_interfaces.py) and the components' (ros/container.py:
+        their last messages, a composed driver's commands, are the run's too)."""
+        pubs = [pub for p in self.all_publishers() for pub in p.pub.values()]
+        for owner in getattr(self, "units", None) or [self]:         # (a fleet: its vehicles)
+            ci = getattr(owner, "command_interface", None)
+            if ci is not None:
+                pubs.append(ci.cmd_pub)
+        return pubs + list(getattr(self, "extra_acked_publishers", ()))
 
     def finish_run(self, graceful):
         """The end of a run, with the context alive: the last diagnostics, then the wait for
@@ -168,17 +185,20 @@ class PacingLoops:
             return
         try:
             for hook in self.end_hooks:      # (ros/container.py: its components' last callbacks)
-                hook()
+                try:
+                    hook()
+                except Exception as e:  # noqa: BLE001 - reported; the run's end goes on
+                    self.log.error(f"at the end of the run: {type(e).__name__}: {e}")
             self._last_diagnostics()
             self.flush_acks()
         except KeyboardInterrupt:
             self.log.warning(f"second {graceful.name}: exiting without waiting for the readers")
 
     def _last_diagnostics(self):
-        import contextlib
-
-        with contextlib.suppress(Exception):
+        try:
             self.diagnostics.publish()
+        except Exception as e:  # noqa: BLE001 - a publisher being torn down; reported
+            self.log.warning(f"the last diagnostics were not published: {type(e).__name__}: {e}")
 
     def flush_acks(self):
         """At the end of a run: wait until reliable readers acknowledged the last messages

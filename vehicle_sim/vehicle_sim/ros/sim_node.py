@@ -400,9 +400,6 @@ class SimNode(PacingLoops):
         from rclpy.executors import ExternalShutdownException
 
         graceful = graceful if graceful is not None else rosutil.GracefulStop()
-        started_stopped = graceful.signal is not None
-        if started_stopped:
-            print("sim_node: stopped by a signal during start-up", file=sys.stderr, flush=True)
         graceful.attach(self)
         self.init_pacing()
         self.session.clear_counters()
@@ -426,8 +423,7 @@ class SimNode(PacingLoops):
                       + f", namespace '{self.ns or '/'}', fast serialization "
                       f"{'on' if all(fast.values()) else 'partly off: ' + str(fast)}")
         try:
-            if not started_stopped:
-                self.run_loop()
+            self.run_loop()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except Exception:
@@ -436,14 +432,18 @@ class SimNode(PacingLoops):
             if self.context.ok():
                 raise
         finally:
-            if self.foxglove is not None:
-                with contextlib.suppress(Exception):
-                    self.foxglove.close()
-            self._account_wall(time.monotonic())
-            self.stopped_by = graceful.name
-            if graceful.signal is not None and not started_stopped:
-                self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
-            self.finish_run(graceful)
+            try:
+                if self.foxglove is not None:
+                    with contextlib.suppress(Exception):
+                        self.foxglove.close()
+                self._account_wall(time.monotonic())
+                self.stopped_by = graceful.name
+                if graceful.signal is not None:
+                    self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
+                self.finish_run(graceful)
+            except KeyboardInterrupt:       # a second signal outside the wait: the summary still
+                graceful.forced = True
+            graceful.disarm()
             print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
         return self.exit_code
 

@@ -41,41 +41,55 @@ def stopped_during_start_up(name, context=None):
 class GracefulStop:
     """SIGINT and SIGTERM as a request to end a run cleanly, for a node whose loop checks
     a stop flag (the simulator's: every period, at most ``sim_loops``' longest wait, 50 ms,
-    apart).
+    apart, or one period in realtime when that is longer).
 
     rclpy's own handler shuts the context down on the spot, so the node could neither
     publish its last diagnostics nor wait for its readers to acknowledge what it sent: a
     recorder behind it (lockstep and fast runs are paced by nothing but the simulator)
-    lost the messages not yet taken. Here the first signal calls ``target.stop()`` (the
-    run ends at the next period, and the node's exit path runs in full with the context
-    alive); a second one raises KeyboardInterrupt: the exit goes on without the wait.
-    :meth:`install` before ``rclpy.init(signal_handler_options=SignalHandlerOptions.NO)``;
-    :meth:`attach` the node once built (a signal during construction stops it then)."""
+    lost the messages not yet taken. Here, once the node is built and :meth:`attach`-ed,
+    the first signal calls ``target.stop()`` (the run ends at the next period, and the
+    node's exit path runs in full with the context alive); a second one raises
+    KeyboardInterrupt: the exit goes on without the wait (which waits in short slices, so
+    that it is cut short). Before the node is attached there is nothing to finish: a signal
+    raises KeyboardInterrupt at once (``run_node_main``: a clean stop during start-up).
+    :meth:`disarm` once the run's end is done: signals are ignored from then on (the
+    teardown is bounded by ``shutdown_node``). :meth:`install` before
+    ``rclpy.init(signal_handler_options=SignalHandlerOptions.NO)``."""
 
     def __init__(self):
-        self.signal = None              # the first signal's number
+        self.signal = None              # the first signal's number (once attached)
         self.forced = False             # a second signal came
         self.target = None
+        self.installed = False
 
     def install(self):
         signal.signal(signal.SIGINT, self._on_signal)
         signal.signal(signal.SIGTERM, self._on_signal)
+        self.installed = True
         return self
 
     def attach(self, target):
         self.target = target
-        if self.signal is not None:
-            target.stop()
+
+    def disarm(self):
+        if self.installed:              # (a node run in-process leaves the caller's handlers be)
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
     @property
     def name(self):
         return None if self.signal is None else signal.Signals(self.signal).name
 
     def _on_signal(self, sig, frame):
+        if self.target is None:
+            raise KeyboardInterrupt
         if self.signal is None:
             self.signal = sig
-            if self.target is not None:
+            try:
                 self.target.stop()
+            except Exception:  # noqa: BLE001 - a stop that fails: stop the hard way
+                self.forced = True
+                raise KeyboardInterrupt from None
             return
         self.forced = True
         raise KeyboardInterrupt
@@ -214,9 +228,15 @@ def run_node_main(name, build, config_errors, run, teardown=None):
             if stopped_during_start_up(name):
                 return 0
             raise
-        code = run(node)
+        try:
+            code = run(node)
+        except Exception:
+            code = 1                 # (the exit bound's code, should the teardown hang)
+            raise
         return code
     except KeyboardInterrupt:
+        if node is None:
+            print(f"{name}: stopped by a signal during start-up", file=sys.stderr, flush=True)
         return 0
     finally:
         if node is not None and teardown is not None:

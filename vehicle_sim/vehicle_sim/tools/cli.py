@@ -76,8 +76,8 @@ def build_parser():
     p.add_argument("--output", help="recording output path (default: the scenario's record.output)")
     p.add_argument("--driver-param", action="append", metavar="NAME:=VALUE", help="driver parameter")
     p.add_argument("--compose", action="store_true",
-                   help="run the driver in the simulator's process (ROS composition: the same nodes and "
-                        "topics, in-process delivery; lockstep runs about twice as fast)")
+                   help="run the driver in the simulator's process (ROS composition: the same nodes, "
+                        "topics and messages, in-process delivery; lockstep runs about 1.25x as fast)")
     p.add_argument("--connect-timeout", type=float, default=60.0,
                    help="s to wait for the nodes to connect (default 60)")
     p.add_argument("--start-timeout", type=float, default=600.0,

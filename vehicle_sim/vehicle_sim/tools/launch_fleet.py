@@ -40,8 +40,8 @@ def cmd_launch_fleet(args):
               file=sys.stderr)
         return 2
     if getattr(args, "compose", False):
-        print(f"vsim launch: --compose: {fl.name} is a fleet; its drivers run as processes of their own",
-              file=sys.stderr)
+        print(f"vsim launch: --compose is not supported for a fleet ({fl.name}): its drivers run as processes "
+              f"of their own", file=sys.stderr)
         return 2
     L = Launcher(args)
     L.setup_domain()

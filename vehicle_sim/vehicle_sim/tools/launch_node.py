@@ -77,10 +77,17 @@ class Node:
 
     def signal(self, sig):
         """Send ``sig``, once: the simulator takes a second SIGINT or SIGTERM as "exit
-        without waiting for the readers" (ros/util.GracefulStop)."""
+        without waiting for the readers" (ros/util.GracefulStop; that is :meth:`force`)."""
         if sig in self.sent and sig != signal.SIGKILL:
             return
         self.sent.add(sig)
+        self._kill(sig)
+
+    def force(self):
+        """The signal sent before, again (SIGINT if none was)."""
+        self._kill(next((s for s in self.sent if s != signal.SIGKILL), signal.SIGINT))
+
+    def _kill(self, sig):
         if self.popen.poll() is None:
             with contextlib.suppress(ProcessLookupError):
                 os.kill(self.popen.pid, sig)

@@ -45,6 +45,9 @@ from .launch_node import describe_exit as _describe_exit
 
 #: nodes that only watch the run: stopped after the others have exited (Launcher.stop_all)
 OBSERVERS = ("recorder", "view")
+#: s a node has to exit after its second signal (its teardown is bounded by 5 s,
+#: ros/util.TEARDOWN_TIMEOUT), before SIGKILL
+FORCE_GRACE = 8.0
 
 #: exit status of a run that ended normally with an incomplete recording (--strict-recording)
 EXIT_INCOMPLETE_RECORDING = 4
@@ -98,9 +101,13 @@ class Launcher:
 
     # ---- signals
     def _on_signal(self, sig, frame):
-        """Forwarded once (a second Ctrl-C is not repeated), to every node but the
-        observers: they stop once the others have exited (``stop_all``)."""
+        """The first signal is forwarded to every node but the observers: they stop once the
+        others have exited (``stop_all``). A second one is forwarded again to the nodes
+        still stopping: the simulator then exits without waiting for its readers."""
         if self._signal is not None:
+            for n in self.nodes:
+                if n.sent and n.poll() is None:
+                    n.force()
             return
         self._signal = sig
         for n in self.nodes:
@@ -112,28 +119,40 @@ class Launcher:
         signal.signal(signal.SIGTERM, self._on_signal)
 
     # ---- stop
-    def stop_all(self, sig=signal.SIGINT, except_=(), already_sent=False):
-        """Stop every node with ``sig`` (SIGKILL for one still running ``--stop-timeout`` s
-        later): first the simulator and the drivers, then, once they have exited, the
-        observers (``OBSERVERS``), so that a recorder takes everything the simulator sent up
-        to its stop, its exit wait for its readers included. ``already_sent``: the first
-        wave had the signal (``_on_signal``)."""
+    def stop_all(self, sig=signal.SIGINT):
+        """Stop every node with ``sig``: first the simulator and the drivers, then, once they
+        have exited, the observers (``OBSERVERS``), so that a recorder takes everything the
+        simulator sent up to its stop, its exit wait for its readers included. A node still
+        running ``--stop-timeout`` s later gets the signal again (the simulator: exit without
+        waiting for its readers), and SIGKILL ``FORCE_GRACE`` s after that. (A node signalled
+        already, by ``_on_signal``, is not signalled twice.)"""
         first = [n for n in self.nodes if n.name not in OBSERVERS]
         last = [n for n in self.nodes if n.name in OBSERVERS]
-        for wave, send in ((first, not already_sent), (last, True)):
-            if send:
-                for n in wave:
-                    if n not in except_:
-                        n.signal(sig)
+        for wave in (first, last):
+            for n in wave:
+                n.signal(sig)
             deadline = time.monotonic() + self.args.stop_timeout
             for n in wave:
-                left = max(0.1, deadline - time.monotonic())
-                if n.wait(left) is None:
-                    self.say(f"{n.name} did not stop within {self.args.stop_timeout:g} s: SIGKILL")
+                if n.wait(max(0.1, deadline - time.monotonic())) is not None:
+                    continue
+                self.say(f"{n.name} did not stop within {self.args.stop_timeout:g} s: "
+                         f"{SIGNAMES.get(sig, sig)} again")
+                n.force()
+                if n.wait(FORCE_GRACE) is None:
+                    self.say(f"{n.name} did not stop {FORCE_GRACE:g} s after that: SIGKILL")
                     n.signal(signal.SIGKILL)
                     n.wait(5.0)
         for n in self.nodes:
             n.finish()
+
+    def _hurry_exit(self, ros):
+        """A node died: the simulator's exit wait for its readers (automatic: 10 s in
+        lockstep and fast) would wait for the dead one to the end; shorten it first."""
+        sim = next((n for n in self.nodes if n.name == "sim" and n.poll() is None), None)
+        if sim is None or ros is None or self.mode == "realtime":
+            return
+        ros.set_parameters(f"{self.ns}/sim", {"exit_ack_timeout": EXIT_ACK_TIMEOUT_WITHOUT_DRIVER}, 2.0,
+                           lambda: self._signal is None)
 
     def _report_unacknowledged(self, sim):
         """Repeat the simulator's report of topics whose readers did not acknowledge every
@@ -187,8 +206,10 @@ class Launcher:
             problems += [f"{x['name']}: {x['first_s']:.3f} to {x['last_s']:.3f} s of a run from 0 to {end:g} s"
                          for x in short]
         if not problems:
+            unchecked = (" (its end not checked: the simulator left no summary)"
+                         if self._signal is not None and end is None else "")
             self.say(f"recording {path}: every message the simulator published on its {len(d['streams'])} "
-                     f"state streams")
+                     f"state streams{unchecked}")
             return True
         note = " (the file has no simulator parameters: the scenario's rates were used)" \
             if d["rates_from"] == "fallback" else ""
@@ -245,8 +266,10 @@ class Launcher:
         # (ros stays open while the nodes stop: ros/graph.close_all closes it at the end)
         if self._signal is not None:
             self.say(f"{SIGNAMES.get(self._signal, self._signal)} received: stopping all nodes")
-            self.stop_all(self._signal, already_sent=True)      # forwarded by _on_signal
+            self.stop_all(self._signal)      # (forwarded by _on_signal to all but the observers)
         else:
+            if failed:
+                self._hurry_exit(ros)
             self.stop_all(signal.SIGINT)
         codes = {n.name: n.poll() for n in self.nodes}
         self._report_unacknowledged(main_node)
@@ -324,10 +347,10 @@ def _driver_argv(sc_path, ns, args):
     return argv
 
 
-def _composed_argv(sim_argv, driver_argv):
+def _composed_argv(sim_argv, driver_argv, ns):
     """The simulator with the driver as a component of its process (ros/container.py):
     each keeps its own ROS arguments."""
-    return ([sys.executable, "-m", "vehicle_sim.ros.container", *sim_argv[3:],
+    return ([sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", ns, *sim_argv[3:],
              "--component", "driver_nodes.driver_node:DriverNode", *driver_argv[3:]])
 
 
@@ -423,7 +446,11 @@ def cmd_launch(args):
     if topics and not args.no_record and not with_recorder:
         L.say("scenario lists topics to record but vehicle_sim.recorder is not installed: not recording")
     L.mode, L.ns = mode, ns
-    compose = with_driver and getattr(args, "compose", False)
+    compose = getattr(args, "compose", False)
+    if compose and not with_driver:
+        print(f"vsim launch: --compose: {'--no-driver' if args.no_driver else 'the scenario has no driver'}: "
+              f"nothing to run in the simulator's process", file=sys.stderr)
+        return 2
     if compose and getattr(args, "on_driver_exit", "stop") == "safe":
         print("vsim launch: --on-driver-exit safe: with --compose the driver runs in the simulator's process "
               "and cannot exit alone", file=sys.stderr)
@@ -454,7 +481,7 @@ def cmd_launch(args):
             args.param = [f"resume_when_matched:='{gate}'"] + args.param
         if compose:
             sim = L.start("sim", _composed_argv(_sim_argv(sc.path, ns, args, paused=True),
-                                                _driver_argv(sc.path, ns, args)))
+                                                _driver_argv(sc.path, ns, args), ns))
         else:
             sim = L.start("sim", _sim_argv(sc.path, ns, args, paused=True))
         if with_driver and not compose:
@@ -524,7 +551,7 @@ def cmd_sim(args):
     ns = args.namespace or (S.load(sc_path).namespace if sc_path else "/vehicle")
     argv = _sim_argv(sc_path, ns, args, paused=args.paused)
     if getattr(args, "component", None):          # controllers in its process (ros/container.py)
-        argv = [sys.executable, "-m", "vehicle_sim.ros.container", *argv[3:]]
+        argv = [sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", ns, *argv[3:]]
         for spec in args.component:
             argv += ["--component", spec]
     sim = L.start("sim", argv)
