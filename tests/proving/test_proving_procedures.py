@@ -154,6 +154,25 @@ def test_same_inputs_give_the_same_json():
         json.dumps(kc("paper_macpherson", travel=0.01).as_json())
 
 
+def test_iso4138_in_both_directions_mirrors_a_symmetric_car_exactly():
+    """ISO 4138 8.3 drives turns to both sides. The reference car is symmetric, so the right
+    turns are the mirror image of the left ones (the model, driver and analysis included):
+    the same understeer, roll and sideslip gradients to round-off, asymmetry 0."""
+    r = iso4138("paper_macpherson", ay_levels=(1.0, 2.0, 3.0, 4.0), fit_range=(0.5, 4.5), method="constant_radius",
+                settle=3.0, direction="both")
+    k = r.value("understeer_gradient_deg_per_g")
+    assert k > 0.5                                              # (an understeering car: a real gradient)
+    for name in ("understeer_gradient_deg_per_g", "roll_gradient_deg_per_g", "sideslip_gradient_deg_per_g",
+                 "max_lateral_acceleration"):
+        assert r.value(f"{name}_right") == pytest.approx(r.value(name), rel=1e-9, abs=1e-12), name
+    assert abs(r.value("understeer_gradient_asymmetry_deg_per_g")) < 1e-9
+    assert r.value("understeer_gradient_mean_deg_per_g") == pytest.approx(k, rel=1e-12)
+    assert set(r.tables) == {"Steady-state points (constant radius, left)",
+                             "Steady-state points (constant radius, right)"}
+    with pytest.raises(ValueError, match="direction: 'up': expected left | right | both"):
+        iso4138("paper_macpherson", direction="up")
+
+
 def test_vsim_test_list_names_every_procedure(capsys):
     assert cli.main(["test", "--list"]) == 0
     out = capsys.readouterr().out

@@ -255,45 +255,73 @@ def iso4138(vehicle, *, radius=100.0, speed_kmh=100.0, ay_levels=AY_LEVELS, fit_
 
     ``method``: "constant_radius" (R = ``radius``, speed from each a_y level),
     "constant_speed" (``speed_kmh``, radius from each level) or "both"; metrics of the
-    constant-speed method carry the suffix ``_constant_speed``."""
+    constant-speed method carry the suffix ``_constant_speed``. ``direction``: "left",
+    "right" or "both" (ISO 4138 8.3: turns to both sides; twice the runs): the metrics of
+    the first direction carry no suffix, those of right turns with "both" the suffix
+    ``_right``, and ``understeer_gradient_mean_deg_per_g`` and
+    ``understeer_gradient_asymmetry_deg_per_g`` (left minus right) compare the two."""
     if method not in ("constant_radius", "constant_speed", "both"):
         raise ValueError(f"method: {method!r}: expected constant_radius | constant_speed | both")
-    if direction not in ("left", "right"):
-        raise ValueError(f"direction: {direction!r}: expected left | right")
+    if direction not in ("left", "right", "both"):
+        raise ValueError(f"direction: {direction!r}: expected left | right | both")
     v = resolve_vehicle(vehicle)
     params = dict(radius=radius, speed_kmh=speed_kmh, ay_levels=list(ay_levels), fit_range=list(fit_range),
                   method=method, settle=settle, average=average, direction=direction)
     res = Result("iso4138", v.name, params)
     bk = default_backend(v, backend)
     methods = ["constant_radius", "constant_speed"] if method == "both" else [method]
-    prog = Progress(progress, len(ay_levels) * len(methods))
+    sides = ["left", "right"] if direction == "both" else [direction]
+    prog = Progress(progress, len(ay_levels) * len(methods) * len(sides))
     i_s = K.steering_ratio(v)
-    sign = 1.0 if direction == "left" else -1.0
     rec = Recorder()
-    all_cols = {}
-    for mth in methods:
-        if mth == "constant_radius":
-            cases = [(radius, math.sqrt(a * radius)) for a in ay_levels]
-        else:
-            vs = speed_kmh / 3.6
-            cases = [(vs * vs / a, vs) for a in ay_levels]
-        run = len(all_cols)
-        pts = run_points(bk, cases, prog, mth.replace("_", " "), direction=sign, settle=settle, average=average,
-                         record=lambda s, run=run: rec(s, run=run))
-        col = _columns(v, [_signed(p, sign) for p in pts], i_s, bk.road_friction)
-        suffix = "" if mth == "constant_radius" else "_constant_speed"
-        _gradients(res, v, col, fit_range, suffix, mth.replace("_", " "))
-        held = [p for p in pts if p["held"]]
-        res.add(f"max_lateral_acceleration{suffix}", max((abs(p["ay"]) for p in held), default=None), "m/s^2",
-                f"highest steady lateral acceleration held ({mth.replace('_', ' ')})", summary=not suffix)
-        res.tables[f"Steady-state points ({mth.replace('_', ' ')})"] = _table(pts, sign)
-        all_cols[mth] = col
+    all_cols, runs, K_of = {}, [], {}
+    for side in sides:
+        sign = 1.0 if side == "left" else -1.0
+        side_suffix = "_right" if direction == "both" and side == "right" else ""
+        for mth in methods:
+            if mth == "constant_radius":
+                cases = [(radius, math.sqrt(a * radius)) for a in ay_levels]
+            else:
+                vs = speed_kmh / 3.6
+                cases = [(vs * vs / a, vs) for a in ay_levels]
+            run = len(runs)
+            label = mth.replace("_", " ") + (f", {side}" if direction == "both" else "")
+            runs.append(f"{run} {label}")
+            pts = run_points(bk, cases, prog, label, direction=sign, settle=settle, average=average,
+                             record=lambda s, run=run: rec(s, run=run))
+            col = _columns(v, [_signed(p, sign) for p in pts], i_s, bk.road_friction)
+            suffix = ("" if mth == "constant_radius" else "_constant_speed") + side_suffix
+            K_of[(mth, side)] = _gradients(res, v, col, fit_range, suffix, label)
+            held = [p for p in pts if p["held"]]
+            res.add(f"max_lateral_acceleration{suffix}", max((abs(p["ay"]) for p in held), default=None), "m/s^2",
+                    f"highest steady lateral acceleration held ({label})", summary=not suffix)
+            res.tables[f"Steady-state points ({label})"] = _table(pts, sign)
+            all_cols[(mth, label)] = col
+    if direction == "both":
+        _compare_sides(res, methods, K_of)
     res.add("steering_ratio", i_s, "1", "overall steering ratio at straight ahead (used for delta_H / i_s)")
     res.set_channels(rec.channels(["run", "t", "x", "y", "speed", "yaw_rate", "ay", "swa", "sideslip", "roll",
                                    "throttle", "steer_fl", "steer_fr", "slip_angle_fl", "slip_angle_rl"],
-                                  {"run": "0 constant radius, 1 constant speed"}))
+                                  {"run": "; ".join(runs)}))
     _figures(res, all_cols, fit_range)
     return res
+
+
+def _compare_sides(res, methods, K_of):
+    """Left against right turns (direction "both"): the mean and the difference of K."""
+    per_g = DEG * G
+    for mth in methods:
+        suffix = "" if mth == "constant_radius" else "_constant_speed"
+        kl, kr = K_of[(mth, "left")], K_of[(mth, "right")]
+        if not (math.isfinite(kl) and math.isfinite(kr)):
+            res.add(f"understeer_gradient_mean_deg_per_g{suffix}", None, "deg/g", "understeer gradient, mean of "
+                    "left and right turns", "the gradient of one side is missing")
+            continue
+        what = mth.replace("_", " ")
+        res.add(f"understeer_gradient_mean_deg_per_g{suffix}", 0.5 * (kl + kr) * per_g, "deg/g",
+                f"understeer gradient, mean of left and right turns ({what})", summary=not suffix)
+        res.add(f"understeer_gradient_asymmetry_deg_per_g{suffix}", (kl - kr) * per_g, "deg/g",
+                f"understeer gradient of left turns minus right turns ({what}; 0 for a symmetric car)")
 
 
 def _signed(p, sign):
@@ -321,13 +349,12 @@ def _table(pts, sign):
 
 def _figures(res, cols, fit_range):
     s1, s2, s3 = [], [], []
-    for mth, c in cols.items():
-        lab = mth.replace("_", " ")
+    for (mth, lab), c in cols.items():
         s1.append(Series(c["ay"], c["swa"] * DEG, lab, "o-"))
         s2.append(Series(c["ay"], c["total"] * DEG, f"total, {lab}", "o-"))
         s3.append(Series(c["ay"], c["sideslip"] * DEG, f"sideslip, {lab}", "o-"))
         s3.append(Series(c["ay"], c["roll"] * DEG, f"roll, {lab}", "s--"))
-        if mth == "constant_radius":
+        if lab == "constant radius" or lab == "constant radius, left":     # (the parts of one run)
             for part, st in (("tyres", "^:"), ("load_transfer", "d:"), ("kinematics", "v:"), ("compliance", "x:")):
                 if part != "compliance" or np.max(c["compliance_steer"], initial=0.0) >= 1e-9:
                     s2.append(Series(c["ay"], c[part] * DEG, part.replace("_", " "), st))
