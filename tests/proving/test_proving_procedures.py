@@ -90,6 +90,21 @@ def test_threshold_braking_distance_and_mfdd_are_the_closed_forms_at_the_thresho
     assert row["deceleration"] == pytest.approx(_deceleration_closed_form(linear_car(), 0.2), rel=0.05)
 
 
+def test_wheel_lock_is_judged_with_each_wheels_own_rolling_radius():
+    """A wheel rolling freely at 20 m/s on a 0.5 m tyre spins at 20 / (0.97 * 0.5) rad/s:
+    not locked; at 40 % of that speed, locked. (A fixed 0.3 m radius took a wheel at 80 %
+    of the car's speed on a 0.5 m tyre for locked.)"""
+    from vehicle_sim.proving.stopping import _locked
+
+    radii = (0.97 * 0.5,) * 4
+    free = 20.0 / radii[0]
+    s = {"speed": 20.0, **{f"spin_{c}": free for c in ("fl", "fr", "rl", "rr")}}
+    assert not _locked(s, radii)
+    assert not _locked({**s, "spin_rl": 0.8 * free}, radii)
+    assert _locked({**s, "spin_rl": 0.4 * free}, radii)
+    assert not _locked({**s, "speed": 1.5, "spin_rl": 0.0}, radii)       # below 2 m/s: never
+
+
 def test_r13h_type0_verdict_applies_the_limits_at_100_kmh_only():
     """UN R13-H Annex 3, 2.1.1 (M1, engine disconnected): 0.1 v + 0.0060 v^2 = 70 m from
     100 km/h and an MFDD of at least 6.43 m/s^2; an initial speed of at least 98 km/h."""

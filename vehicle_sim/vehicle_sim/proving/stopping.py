@@ -3,8 +3,9 @@
 Straight line: the car runs straight at ``speed_kmh`` (PI speed control), then the brake
 pedal steps to a constant value with the clutch pressed; the steering tracks the
 straight (``AxleTracker``). "With wheel lock": full pedal. "Without wheel lock": the
-highest constant pedal at which no wheel locks (wheel speed below half the car's speed
-above 2 m/s), found by bisection (threshold braking; an ideal driver without ABS).
+highest constant pedal at which no wheel locks (its speed, spin times 0.97 of the tyre's
+unloaded radius, below half the car's speed above 2 m/s), found by bisection (threshold
+braking; an ideal driver without ABS).
 Stopping distance from the pedal step; mean fully developed deceleration (UN R13-H)
 between 0.8 and 0.1 of the initial speed. The verdict of UN R13-H's Type-0 test with
 the engine disconnected (Annex 3, 2.1.1, category M1: from 100 km/h, stopping distance
@@ -47,11 +48,17 @@ def r13h_stopping_limit(v_kmh):
     return 0.1 * v_kmh + 0.0060 * v_kmh * v_kmh
 
 
-def _locked(s):
+def rolling_radii(vehicle):
+    """Each wheel's rolling radius (m), estimated as 0.97 of its tyre's unloaded radius (as
+    ``steady.gear_for_speed``), in CORNERS order."""
+    return tuple(float(vehicle.corners[k].tire[0]) * 0.97 for k in range(len(CORNERS)))
+
+
+def _locked(s, radii):
+    """Whether a wheel turns at less than half the car's speed (above 2 m/s): locked."""
     if s["speed"] < 2.0:
         return False
-    r = 0.3
-    return any(abs(s[f"spin_{c}"]) * r < 0.5 * s["speed"] for c in CORNERS)
+    return any(abs(s[f"spin_{c}"]) * r < 0.5 * s["speed"] for c, r in zip(CORNERS, radii))
 
 
 def stop_run(backend, speed, pedal, *, lead=1.0, record=None):
@@ -61,6 +68,7 @@ def stop_run(backend, speed, pedal, *, lead=1.0, record=None):
     steer = AxleTracker(v, Path.straight(2000.0, start=(-10.0, 0.0, 0.0)))
     backend.reset(speed=speed, gear=gear)
     rec = Recorder()
+    radii = rolling_radii(v)
     first = backend.sample()
     state = {"s": 0.0, "locked": False, "v": first["speed"]}
 
@@ -73,7 +81,7 @@ def stop_run(backend, speed, pedal, *, lead=1.0, record=None):
     def both(smp):                      # distance travelled: the trapezoid rule on the speeds
         state["s"] += 0.5 * (state["v"] + smp["speed"]) * backend.period
         state["v"] = smp["speed"]
-        state["locked"] |= smp["t"] > lead and _locked(smp)
+        state["locked"] |= smp["t"] > lead and _locked(smp, radii)
         rec(smp, distance=state["s"])
         if record is not None:
             record(smp, distance=state["s"])
