@@ -38,6 +38,29 @@ def test_iso3888_2_course_for_a_1p8_m_wide_car_matches_the_hand_computed_layout(
         assert c in cones
 
 
+def test_iso3888_2_reports_the_speed_measured_at_the_entry_of_lane_1():
+    """The entry speed is where the CG crosses x = 0 (linear between samples: 19.5 m/s at
+    x = -0.1 and 19.0 at x = 0.3 give 19.375); a run at 40 km/h enters within 0.5 km/h of it
+    (the approach's PI speed control)."""
+    from vehicle_sim.proving import iso3888_2
+    from vehicle_sim.proving.lanechange import _entry_speed
+
+    class Rec:
+        def __init__(self, **cols):
+            self.cols = cols
+
+        def array(self, name):
+            return np.asarray(self.cols[name], float)
+
+    assert _entry_speed(Rec(x=[-0.5, -0.1, 0.3, 0.7], speed=[20.0, 19.5, 19.0, 18.0])) == pytest.approx(19.375)
+    assert math.isnan(_entry_speed(Rec(x=[-3.0, -2.0], speed=[20.0, 20.0])))
+    r = iso3888_2("paper_double_wishbone", speed_min_kmh=40.0, speed_max_kmh=40.0)
+    run = r.value("runs")[0]
+    assert run["entry_speed_kmh"] == 40.0 and abs(run["measured_entry_speed_kmh"] - 40.0) < 0.5, run
+    if run["pass"]:
+        assert r.value("max_entry_speed_measured_kmh") == run["measured_entry_speed_kmh"]
+
+
 def test_a_cone_is_hit_exactly_when_it_overlaps_the_vehicle_outline():
     cones = np.array([[10.0, 1.0], [10.0, 1.2], [13.2, 0.0]])
     # car at x = 10, heading along x: outline x 8..12 (front 2, rear 2), y -0.9..0.9

@@ -18,7 +18,7 @@ lanes' corner cones, ``margin`` m of clearance each side) tracked by ``AxleTrack
 outline (a W-wide rectangle from the rear overhang to the front overhang). The entry
 speed rises in ``speed_step_kmh`` from ``speed_min_kmh`` until ``stop_after_fails``
 consecutive runs hit cones; the result is the highest entry speed of a run without a
-hit. An expert driver who yaws the car through the gaps goes faster: the figure is the
+hit, commanded and measured (where the CG crosses x = 0, the entry of lane 1). An expert driver who yaws the car through the gaps goes faster: the figure is the
 stated driver's, the same for every car.
 """
 from __future__ import annotations
@@ -169,6 +169,17 @@ def lane_change_run(backend, layout, width, speed, *, gain=2.0, margin=0.45, app
     return rec
 
 
+def _entry_speed(rec):
+    """The speed (m/s) where the car's CG crosses x = 0, the entry of lane 1."""
+    x, v = rec.array("x"), rec.array("speed")
+    k = int(np.argmax(x >= 0.0))
+    if x[k] < 0.0:
+        return math.nan
+    if k == 0:
+        return float(v[0])
+    return float(v[k - 1] + (v[k] - v[k - 1]) * (0.0 - x[k - 1]) / (x[k] - x[k - 1]))
+
+
 def iso3888_2(vehicle, *, width=None, front_overhang=0.8, rear_overhang=0.8, cone_radius=0.15,
               speed_min_kmh=40.0, speed_max_kmh=120.0, speed_step_kmh=2.0, stop_after_fails=2,
               gain=2.0, margin=0.45, backend=None, progress=None) -> Result:
@@ -185,7 +196,7 @@ def iso3888_2(vehicle, *, width=None, front_overhang=0.8, rear_overhang=0.8, con
     x_r = -float(v.corners[2].hp[kin.HP_WHEEL_CENTER][0]) + rear_overhang
     speeds = np.arange(speed_min_kmh, speed_max_kmh + 1e-9, speed_step_kmh)
     prog = Progress(progress, len(speeds))
-    out, runs, fails, best = Recorder(), [], 0, None
+    out, runs, fails, best, best_measured = Recorder(), [], 0, None, None
     for k, kmh in enumerate(speeds):
         rec = lane_change_run(bk, lay, W, kmh / 3.6, gain=gain, margin=margin,
                               record=lambda s, k=k: out(s, run=k))
@@ -193,24 +204,31 @@ def iso3888_2(vehicle, *, width=None, front_overhang=0.8, rear_overhang=0.8, con
                          cone_radius)
         completed = rec.array("x")[-1] > lay["sections"][-1]
         ok = completed and not hits
-        runs.append({"entry_speed_kmh": float(kmh), "cones_hit": len(hits), "completed": bool(completed),
-                     "pass": bool(ok), "max_abs_ay": float(np.max(np.abs(rec.array("ay"))))})
+        runs.append({"entry_speed_kmh": float(kmh), "measured_entry_speed_kmh": _entry_speed(rec) * 3.6,
+                     "cones_hit": len(hits), "completed": bool(completed), "pass": bool(ok),
+                     "max_abs_ay": float(np.max(np.abs(rec.array("ay"))))})
         prog(f"entry {kmh:.0f} km/h: {len(hits)} cones hit{'' if completed else ', course not completed'}", 1.0)
         if ok:
-            best, fails = float(kmh), 0
+            best, best_measured, fails = float(kmh), runs[-1]["measured_entry_speed_kmh"], 0
         else:
             fails += 1
             if fails >= stop_after_fails:
                 break
     res.add("max_entry_speed_kmh", best, "km/h", "highest entry speed without a cone hit",
             "" if best is not None else f"no run passed from {speed_min_kmh:g} km/h", summary=True)
-    res.add("runs", runs, "", "per run: entry speed (km/h), cones hit, course completed, pass, max |a_y| (m/s^2)")
+    res.add("max_entry_speed_measured_kmh", best_measured, "km/h", "that run's speed measured at the entry of "
+            "lane 1 (x = 0, where the throttle is released)",
+            "" if best is not None else f"no run passed from {speed_min_kmh:g} km/h")
+    res.add("runs", runs, "", "per run: entry speed commanded and measured at x = 0 (km/h), cones hit, course "
+            "completed, pass, max |a_y| (m/s^2)")
     res.add("cones_hit_per_run", [r["cones_hit"] for r in runs], "1", "cones hit in each run, in speed order",
             summary=True)
     res.add("vehicle_width_m", W, "m", "vehicle width W setting the lane widths")
     res.add("lane_widths_m", list(lay["widths"]), "m", "lanes 1, 3, 5: 1.1 W + 0.25, W + 1, 3")
-    res.tables["Runs"] = (["entry speed (km/h)", "cones hit", "completed", "pass", "max |a_y| (m/s^2)"],
-                          [[f"{r['entry_speed_kmh']:.0f}", r["cones_hit"], "yes" if r["completed"] else "no",
+    res.tables["Runs"] = (["entry speed (km/h)", "measured at x = 0 (km/h)", "cones hit", "completed", "pass",
+                           "max |a_y| (m/s^2)"],
+                          [[f"{r['entry_speed_kmh']:.0f}", f"{r['measured_entry_speed_kmh']:.1f}", r["cones_hit"],
+                            "yes" if r["completed"] else "no",
                             "yes" if r["pass"] else "no", f"{r['max_abs_ay']:.2f}"] for r in runs])
     res.set_channels(out.channels(["run", "t", "x", "y", "yaw", "speed", "swa", "throttle", "brake", "yaw_rate", "ay",
                                    "sideslip"],
