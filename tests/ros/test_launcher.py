@@ -114,6 +114,23 @@ def test_signals_are_forwarded_and_all_nodes_stop_cleanly(ros_domain_id, sig):
             os.kill(sim_pid, 0)
 
 
+@pytest.mark.timeout(180)
+def test_a_signal_during_the_start_up_sequence_stops_every_node_cleanly(ros_domain_id):
+    """SIGTERM to vsim launch as soon as it has started the simulator (which is still
+    being built, the driver and the recorder perhaps not started yet): every node is
+    stopped with it, nodes started after the signal included, without a SIGKILL or a
+    traceback, and the launcher exits 0."""
+    with RosTestEnv(ros_domain_id) as env:
+        launch = env.launch(STEP_STEER, wait_for_collectors=False)
+        env.wait_for(lambda: "started sim (pid" in launch.output(), 60, "the simulator's start")
+        launch.signal(signal.SIGTERM)
+        code = launch.wait(90)
+        out = launch.output()
+        assert code == 0, out
+        assert "Traceback" not in out and "SIGKILL" not in out and "did not stop" not in out, out
+        assert "vsim: SIGTERM received: stopping all nodes" in out
+
+
 def test_launcher_rejects_a_bad_scenario(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("vehicle: paper_double_wishbone\nrates: {publish: 300}\n")
