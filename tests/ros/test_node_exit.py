@@ -59,7 +59,8 @@ def test_a_teardown_that_hangs_holding_the_gil_exits_with_the_runs_code_and_the_
     assert r.returncode == 7, r.stderr
     assert time.monotonic() - t0 < 25
     assert "Timeout (0:00:00.500000)!" in r.stderr and "in <lambda>" in r.stderr    # the stacks
-    assert "teardown still running after 1.6 s, beyond the interpreter's reach: exiting with code 7" in r.stderr
+    assert "teardown still running after 1.1 s, beyond the interpreter's reach: exiting with code 7 in 0.5 s" \
+        in r.stderr
     assert "not reached" not in r.stdout
 
 
@@ -69,7 +70,8 @@ def test_an_exit_that_hangs_after_the_teardown_exits_with_the_runs_code():
     assert r.returncode == 3, r.stderr
     assert time.monotonic() - t0 < 25
     assert r.stdout.strip() == "returned"
-    assert "teardown still running after 1.6 s, beyond the interpreter's reach: exiting with code 3" in r.stderr
+    assert "teardown still running after 1.1 s, beyond the interpreter's reach: exiting with code 3 in 0.5 s" \
+        in r.stderr
 
 
 def test_a_normal_teardown_is_not_cut_short():

@@ -100,6 +100,8 @@ TEARDOWN_TIMEOUT = 5.0
 
 #: s after the guard's message before the last-resort exit timer fires
 _TIMER_MARGIN = 1.0
+#: s by which the libc timer's message precedes its exit (_arm_exit_timer)
+_MESSAGE_LEAD = 0.5
 
 
 #: the exit timers' message buffers, alive until the process ends
@@ -107,8 +109,8 @@ _TIMER_MESSAGES = []
 
 
 def _arm_exit_timer(seconds, exit_code, message):
-    """Arm POSIX timers whose expiry calls libc's ``perror(message)`` and then
-    ``_exit(exit_code)``, each on a thread of libc's own (SIGEV_THREAD). Unlike a Python
+    """Arm POSIX timers whose expiry calls libc's ``perror(message)`` and, ``_MESSAGE_LEAD``
+    s later, ``_exit(exit_code)``, each on a thread of libc's own (SIGEV_THREAD). Unlike a Python
     thread they need neither the GIL nor a live interpreter, so they also end a teardown
     that hangs in C++ while holding the GIL, or after the interpreter's finalization has
     begun. Returns False where no such timer can be made (not Linux/glibc): the Python
@@ -142,7 +144,9 @@ def _arm_exit_timer(seconds, exit_code, message):
             when = Itimerspec(Timespec(0, 0), Timespec(whole, int((at - whole) * 1e9)))
             return libc.timer_settime(timer, 0, ctypes.byref(when), None) == 0
 
-        return (arm(max(0.001, seconds - 0.05), libc.perror, ctypes.addressof(text))
+        # two threads that the kernel may start in either order: the message goes first by
+        # a margin (50 ms was not enough under two CPU hogs: the exit came first, silently)
+        return (arm(max(0.001, seconds - _MESSAGE_LEAD), libc.perror, ctypes.addressof(text))
                 and arm(seconds, libc._exit, int(exit_code) & 0xFF))
     except (AttributeError, OSError, ValueError):
         return False
@@ -175,8 +179,9 @@ def bound_exit(exit_code=0, timeout=TEARDOWN_TIMEOUT):
     except (AttributeError, OSError, ValueError, RuntimeError):
         pass                                 # no real file behind stderr: no stacks
     last = guard_at + _TIMER_MARGIN
-    _arm_exit_timer(last, exit_code, f"{who} teardown still running after {last:g} s, beyond the interpreter's "
-                                     f"reach: exiting with code {exit_code} (libc's last error)")
+    _arm_exit_timer(last, exit_code, f"{who} teardown still running after {last - _MESSAGE_LEAD:g} s, beyond the "
+                                     f"interpreter's reach: exiting with code {exit_code} in {_MESSAGE_LEAD:g} s "
+                                     f"(libc's last error)")
     threading.Thread(target=guard, name="teardown-guard", daemon=True).start()
 
 
