@@ -49,6 +49,15 @@ DRAIN_S = 0.05
 NOT_WAITED = ("/rosout", "/parameter_events")
 
 
+def command_line(namespace, sim_args, components=()):
+    """The argv of a container process: the simulator's ROS arguments ``sim_args`` and
+    each component as (MODULE:CALLABLE, its ROS arguments)."""
+    argv = [sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", namespace, *sim_args]
+    for spec, args in components:
+        argv += [COMPONENT, spec, *args]
+    return argv
+
+
 class ContainerError(ValueError):
     """A component that cannot be loaded (named with its MODULE:CALLABLE)."""
 

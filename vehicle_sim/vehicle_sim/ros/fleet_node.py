@@ -22,7 +22,6 @@ The vehicles do not collide: there is no contact between them.
 
 from __future__ import annotations
 
-import json
 import signal
 import sys
 import time
@@ -250,16 +249,7 @@ class FleetNode(PacingLoops):
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         finally:
-            try:
-                self._account_wall(time.monotonic())
-                self.stopped_by = graceful.name
-                if graceful.signal is not None:
-                    self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
-                self.finish_run(graceful)  # the readers have the final states before the node exits
-            except KeyboardInterrupt:     # (as SimNode.run)
-                graceful.forced = True
-            graceful.disarm()
-            print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
+            self.end_run(graceful)        # the readers have the final states before the node exits
         return self.exit_code
 
     def summary(self):

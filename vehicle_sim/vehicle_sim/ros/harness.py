@@ -261,9 +261,9 @@ class RosTestEnv:
         for k, v in params.items():
             argv += ["-p", f"{k.replace('__', '.')}:={_ros_value(v)}"]
         if compose:
-            argv = [sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", namespace, *argv[3:]]
-            for spec, args in compose:
-                argv += ["--component", spec, *args]
+            from .container import command_line
+
+            argv = command_line(namespace, argv[3:], compose)
         return self.start(name, argv)
 
     def driver_component(self, scenario, namespace="/vehicle", name="driver", **params):

@@ -28,6 +28,7 @@ readers had not acknowledged are the summary's ``unacknowledged_topics``.
 from __future__ import annotations
 
 import gc
+import json
 import time
 
 from . import util as rosutil
@@ -176,6 +177,24 @@ class PacingLoops:
             if ci is not None:
                 pubs.append(ci.cmd_pub)
         return pubs + list(getattr(self, "extra_acked_publishers", ()))
+
+    def end_run(self, graceful, before=None):
+        """What ``run`` does once its loop has ended (``before``: the node's own closing,
+        first): the wall time, the stop's signal (``stopped_by``), :meth:`finish_run`, then,
+        with signals ignored from now on, the summary line. A second signal before the
+        summary only cuts the rest short."""
+        try:
+            if before is not None:
+                before()
+            self._account_wall(time.monotonic())
+            self.stopped_by = graceful.name
+            if graceful.signal is not None:
+                self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
+            self.finish_run(graceful)
+        except KeyboardInterrupt:
+            graceful.forced = True
+        graceful.disarm()
+        print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
 
     def finish_run(self, graceful):
         """The end of a run, with the context alive: the last diagnostics, then the wait for

@@ -38,7 +38,6 @@ node adds ROS (parameters ``sim_params``, publishers ``sim_publish``, diagnostic
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import os
 import signal
@@ -432,20 +431,13 @@ class SimNode(PacingLoops):
             if self.context.ok():
                 raise
         finally:
-            try:
-                if self.foxglove is not None:
-                    with contextlib.suppress(Exception):
-                        self.foxglove.close()
-                self._account_wall(time.monotonic())
-                self.stopped_by = graceful.name
-                if graceful.signal is not None:
-                    self.log.info(f"{graceful.name}: stopped at t={self.session.t_ns / NS_PER_S:.6f} s")
-                self.finish_run(graceful)
-            except KeyboardInterrupt:       # a second signal outside the wait: the summary still
-                graceful.forced = True
-            graceful.disarm()
-            print("vehicle_sim summary: " + json.dumps(self.summary()), flush=True)
+            self.end_run(graceful, before=self._close_foxglove)
         return self.exit_code
+
+    def _close_foxglove(self):
+        if self.foxglove is not None:
+            with contextlib.suppress(Exception):
+                self.foxglove.close()
 
     def summary(self):
         """Figures of the run so far (also printed as a JSON line at exit)."""

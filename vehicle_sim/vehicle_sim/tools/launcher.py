@@ -350,8 +350,9 @@ def _driver_argv(sc_path, ns, args):
 def _composed_argv(sim_argv, driver_argv, ns):
     """The simulator with the driver as a component of its process (ros/container.py):
     each keeps its own ROS arguments."""
-    return ([sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", ns, *sim_argv[3:],
-             "--component", "driver_nodes.driver_node:DriverNode", *driver_argv[3:]])
+    from ..ros.container import command_line
+
+    return command_line(ns, sim_argv[3:], [("driver_nodes.driver_node:DriverNode", driver_argv[3:])])
 
 
 def recorder_available():
@@ -551,9 +552,9 @@ def cmd_sim(args):
     ns = args.namespace or (S.load(sc_path).namespace if sc_path else "/vehicle")
     argv = _sim_argv(sc_path, ns, args, paused=args.paused)
     if getattr(args, "component", None):          # controllers in its process (ros/container.py)
-        argv = [sys.executable, "-m", "vehicle_sim.ros.container", "--namespace", ns, *argv[3:]]
-        for spec in args.component:
-            argv += ["--component", spec]
+        from ..ros.container import command_line
+
+        argv = command_line(ns, argv[3:], [(spec, []) for spec in args.component])
     sim = L.start("sim", argv)
     try:
         return L.supervise(sim)
