@@ -102,3 +102,99 @@ def test_the_odometry_fast_path_gives_the_bits_of_the_outputs_path(sim):
     slow = sv2.values(333, 7)
     assert set(fast) == {"odom", "clock"}
     assert [float(v).hex() for v in fast["odom"]] == [float(v).hex() for v in slow["odom"]]
+
+
+#: message field -> Simulator.outputs() key, where they differ
+_OUTPUT_KEY = {"column_torque": "steering_column_torque", "throttle": "throttle_applied"}
+
+
+def test_every_number_of_the_state_messages_is_the_outputs_value_of_its_name(sim):
+    """Every slot of the topics read from the readout vector (core/readout.py), by name
+    against outputs(): a layout slip between the readout's blocks and the messages'
+    fields would put one field's number in another's slot."""
+    sv = _moving(sim, steer=0.7)
+    sim.set_command(Command(0.0, 0.6, 0.0, 3, 0.7))    # braking in a turn: every force non-zero
+    sim.step(400)
+    o = sim.outputs()
+    vals = sv.values(400, 0)
+    n = 0
+    for key in ("tire_states", "suspension_state"):
+        for path, v in O.as_fields(key, vals[key]).items():
+            if path.startswith("corners"):
+                j, name = int(path[8]), path.split(".", 1)[1]
+                wh = o["wheels"][j]
+                want = wh["contact_point"]["xyz".index(name[-1])] if name.startswith("contact_point") else wh[name]
+                assert v == want and type(v) is type(want), (path, v, want)
+                n += 1
+    for key in ("steering_state", "powertrain_state"):
+        for path, v in O.as_fields(key, vals[key]).items():
+            name = path.split("[")[0]
+            if not path.startswith("header"):
+                want = o[_OUTPUT_KEY.get(name, name)]
+                want = want[int(path[-2])] if name == "half_shaft_torque" else want
+                assert v == want, (path, v, want)
+                n += 1
+    assert n == 4 * (len(O.TIRE_FIELDS) + len(O.SUSPENSION_FIELDS)) + len(O.STEERING_FIELDS) + 11
+    imu = O.as_fields("imu", vals["imu"])
+    assert [imu[f"orientation.{c}"] for c in "xyzw"] == o["orientation_xyzw"]
+    assert [imu[f"angular_velocity.{c}"] for c in "xyz"] == o["angular_velocity_body"]
+    assert min(abs(w["longitudinal_force"]) for w in o["wheels"]) > 100.0
+    assert min(abs(w["lateral_force"]) for w in o["wheels"]) > 100.0
+
+
+def test_the_outputs_agree_with_an_independent_computation_from_the_state_and_the_evaluation(sim):
+    """outputs() (one compiled readout) against the same quantities computed here in
+    numpy from the state vector and the evaluation's auxiliary outputs: the rotation from
+    SciPy, the Euler angles, the IMU's proper acceleration R^T (a + g e_z), the clutch slip."""
+    from scipy.spatial.transform import Rotation
+
+    from vehicle_sim.core import kinematics as kin
+    from vehicle_sim.core import powertrain as pw
+    from vehicle_sim.core import state as S
+
+    _moving(sim, steer=-0.6)
+    sim.step(300)
+    offsets = {k: getattr(S, "A_" + a) for k, a in _FROM_AUX.items()}
+    x = sim.x.copy()
+    aux = sim.aux()
+    o = sim.outputs(aux)
+    R = Rotation.from_quat(x[S.QUAT]).as_matrix()
+    yaw, roll, pitch = math.atan2(-R[0, 1], R[1, 1]), math.asin(R[2, 1]), math.atan2(-R[2, 0], R[2, 2])
+    assert np.allclose([o["yaw"], o["roll"], o["pitch"]], [yaw, roll, pitch], rtol=0, atol=1e-14)
+    assert abs(roll) > 1e-3 and abs(pitch) > 1e-4            # a turn: the body rolls and pitches
+    assert np.allclose(o["velocity_body"], R.T @ x[S.VEL], rtol=1e-13, atol=1e-13)
+    assert np.allclose(o["angular_velocity_body"], R.T @ x[S.OMEGA], rtol=1e-13, atol=1e-13)
+    a_S = aux[S.A_ACC_S:S.A_ACC_S + 3]
+    c, s = math.cos(yaw), math.sin(yaw)
+    a_I = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ a_S
+    assert np.allclose(o["acceleration_inertial"], a_I, rtol=0, atol=1e-12)
+    g = sim.vehicle.gravity
+    assert np.allclose(o["imu_acceleration_body"], R.T @ (a_I + [0.0, 0.0, g]), rtol=0, atol=1e-12)
+    assert abs(o["lateral_acceleration"] - (R.T @ a_I)[1]) < 1e-12 and abs(o["lateral_acceleration"]) > 1.0
+    assert o["speed"] == pytest.approx(float(np.hypot(*x[S.VEL][:2])), rel=1e-15)
+    i_tot, _ = pw.gear_ratio(sim.model.packed.pt, 3)
+    w_in = i_tot * float(np.dot(sim.model.packed.pt[pw.P_SHARE:pw.P_SHARE + 4], x[S.SPIN]))
+    assert o["clutch_slip_speed"] == pytest.approx(x[S.I_ENGINE] - w_in, abs=1e-9)
+    drv = aux[S.A_DRIVELINE:S.A_DRIVELINE + pw.N_DRV]
+    assert o["half_shaft_torque"] == drv[pw.DRV_DRIVE_TORQUE:pw.DRV_DRIVE_TORQUE + 4].tolist()
+    assert o["engine_torque"] == drv[pw.DRV_ENGINE_TORQUE] and o["clutch_locked"] is True
+    for j, wh in enumerate(o["wheels"]):
+        b = j * S.A_STRIDE
+        side = sim.vehicle.corners[j].info[kin.INFO_SIDE]
+        assert wh["camber_angle"] == side * aux[b + S.A_GAMMA]
+        assert wh["wheel_travel"] == aux[b + S.A_WHEEL_Z] - sim.vehicle.corners[j].hp[kin.HP_WHEEL_CENTER, 2]
+        assert wh["contact_point"] == aux[b + S.A_CONTACT:b + S.A_CONTACT + 3].tolist()
+        assert (wh["beta"], wh["beta_rate"], wh["wheel_spin_rate"]) == (
+            x[S.I_BETA + j], x[S.I_BETAD + j], x[S.I_SPIN + j])
+        for key, a in offsets.items():
+            assert wh[key] == aux[b + a], (j, key)
+        assert wh["sliding"] is bool(aux[b + S.A_SLIDING] > 0.5) and wh["in_contact"] is True
+
+
+#: outputs()' wheel keys read straight from an evaluation's auxiliary outputs (state.py A_*)
+_FROM_AUX = {"vertical_load": "FZ", "longitudinal_force": "FX", "lateral_force": "FY", "slip_angle": "ALPHA",
+             "longitudinal_slip": "KAPPA", "friction_utilisation": "UTIL", "steer_angle": "STEER",
+             "spring_force": "SPRING", "damper_force": "DAMPER", "bump_stop_force": "STOP",
+             "anti_roll_bar_force": "ARB", "actuator_length": "ACT_LEN", "drive_torque": "TDRIVE",
+             "brake_torque": "TBRAKE", "aligning_moment": "MZ", "overturning_moment": "MX",
+             "compliance_steer": "COMP_STEER", "compliance_camber": "COMP_CAMBER"}

@@ -6,7 +6,8 @@ the velocity terms h), loads.py (the generalized forces of the seven loads),
 contact.py (wheel-ground contact and the tyre law's inputs; the laws in
 tires/), powertrain.py (engine to wheels, brakes), dynamics.py (one
 evaluation M u_dot = Q - h, assembled from those), integrators.py, model.py
-(the Python face: VehicleModel), equilibrium.py; the layouts of the packed
+(the Python face: VehicleModel), equilibrium.py, readout.py (what a user
+reads at one state, one flat vector); the layouts of the packed
 arrays are named next to them (state.py: state, input and outputs;
 vehicle.py: vehicle parameters; powertrain.py: driveline parameters and
 outputs).

@@ -8,10 +8,12 @@ filled at each publish. :meth:`StateValues.values` yields, per topic, the tuple 
 numbers in slot order: the node packs it with ``vehicle_sim.bag.cdr.Template.packer``,
 resim zips it with the paths (:func:`as_fields`).
 
-Units and signs are those of ``Simulator.outputs()`` (SI, REP 103 / REP 105), see
-docs/ros_api.md: odometry twist in base_link, the IMU's proper acceleration, wheel spin
-angles integrated by the trapezoid rule between full publishes and wrapped to +-pi,
-steer rates by finite difference between full publishes.
+The numbers are read from ``Simulator.readout()`` (core/readout.py: one compiled call,
+its per-corner block laid out as the TireState then the SuspensionState fields), the
+same numbers ``Simulator.outputs()`` returns, with its units and signs (SI, REP 103 /
+REP 105), see docs/ros_api.md: odometry twist in base_link, the IMU's proper
+acceleration, wheel spin angles integrated by the trapezoid rule between full publishes
+and wrapped to +-pi, steer rates by finite difference between full publishes.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import math
 
 from ..core import kinematics as kin
+from ..core import readout as RO
 from .topics import STATE_KEYS, TOPICS
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -40,7 +43,6 @@ SUSPENSION_FIELDS = ("beta", "beta_rate", "wheel_travel", "spring_force", "dampe
 #: SteeringState's fields, each the Simulator.outputs() key of the same name but the column torque
 STEERING_FIELDS = ("steering_wheel_angle", "steering_wheel_rate", "steering_wheel_torque", "column_torque",
                    "rack_travel", "rack_rate", "rack_force", "assist_force")
-_STEERING_KEYS = tuple("steering_column_torque" if f == "column_torque" else f for f in STEERING_FIELDS)
 
 
 def _xyz(p):
@@ -169,48 +171,44 @@ class StateValues:
             if full:
                 self._integrate_spin(k)
             return out
-        o = self.sim.outputs()
-        pos, q = o["position"], o["orientation_xyzw"]
-        v, w = o["velocity_body"], o["angular_velocity_body"]
+        v = self.sim.readout()
+        pos, q = v[RO.O_POSITION:RO.O_POSITION + 3], v[RO.O_ORIENTATION:RO.O_ORIENTATION + 4]
         if "clock" in want:
             out["clock"] = (sec, nsec)
         if "powertrain_state" in want:
-            hs = o["half_shaft_torque"]
-            out["powertrain_state"] = (sec, nsec, o["engine_speed"], o["engine_torque"], int(o["gear"]),
-                                       o["clutch_engagement"], o["clutch_slip_speed"], o["clutch_locked"],
-                                       hs[0], hs[1], hs[2], hs[3], o["throttle_applied"])
+            out["powertrain_state"] = (sec, nsec, v[RO.O_ENGINE_SPEED], v[RO.O_ENGINE_TORQUE],
+                                       int(self.sim.command.gear), v[RO.O_CLUTCH_ENGAGEMENT],
+                                       v[RO.O_CLUTCH_SLIP_SPEED], v[RO.O_CLUTCH_LOCKED] > 0.5,
+                                       *v[RO.O_HALF_SHAFT_TORQUE:RO.O_HALF_SHAFT_TORQUE + 4],
+                                       v[RO.O_THROTTLE_APPLIED])
         if "odom" in want:
-            out["odom"] = (sec, nsec, pos[0], pos[1], pos[2], q[0], q[1], q[2], q[3],
-                           v[0], v[1], v[2], w[0], w[1], w[2])
+            out["odom"] = (sec, nsec, *v[0:13])      # position, orientation, v_B, w_B
         if not full:
             return out
         if "steering_state" in want:
-            out["steering_state"] = (sec, nsec) + tuple(float(o[k]) for k in _STEERING_KEYS)
+            out["steering_state"] = (sec, nsec, *v[RO.O_STEERING:RO.O_STEERING + 8])
         if "pose" in want:
-            out["pose"] = (sec, nsec, pos[0], pos[1], pos[2], q[0], q[1], q[2], q[3])
+            out["pose"] = (sec, nsec, *pos, *q)
         if "imu" in want:
-            a = o["imu_acceleration_body"]
-            out["imu"] = (sec, nsec, q[0], q[1], q[2], q[3], w[0], w[1], w[2], a[0], a[1], a[2])
-        wheels = o["wheels"]
+            w = v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3]
+            out["imu"] = (sec, nsec, *q, *w, *v[RO.O_IMU_ACCELERATION:RO.O_IMU_ACCELERATION + 3])
+        corners = [RO.O_CORNERS + j * RO.W_STRIDE for j in range(4)]
         if "tire_states" in want:
             tv = [sec, nsec]
-            for wh in wheels:
-                cp = wh["contact_point"]
-                tv += (wh["vertical_load"], wh["longitudinal_force"], wh["lateral_force"], wh["slip_angle"],
-                       wh["longitudinal_slip"], wh["sliding"], wh["friction_utilisation"], cp[0], cp[1], cp[2],
-                       wh["wheel_spin_rate"], wh["camber_angle"], wh["steer_angle"], wh["in_contact"],
-                       wh["aligning_moment"], wh["overturning_moment"])
+            for o in corners:
+                seg = v[o:o + RO.N_TIRE]
+                seg[RO.W_SLIDING] = seg[RO.W_SLIDING] > 0.5
+                seg[RO.W_IN_CONTACT] = seg[RO.W_IN_CONTACT] > 0.5
+                tv += seg
             out["tire_states"] = tuple(tv)
         if "suspension_state" in want:
             sv = [sec, nsec]
-            for wh in wheels:
-                sv += (wh["beta"], wh["beta_rate"], wh["wheel_travel"], wh["spring_force"], wh["damper_force"],
-                       wh["bump_stop_force"], wh["anti_roll_bar_force"], wh["actuator_length"],
-                       wh["compliance_steer"], wh["compliance_camber"])
+            for o in corners:
+                sv += v[o + RO.W_BETA:o + RO.W_BETA + RO.N_SUSPENSION]
             out["suspension_state"] = tuple(sv)
         # joint states: the spin angle integrated between full publishes, the steer angles
         # and their rates; integrated at every full publish, wanted or not
-        steer = [float(wh["steer_angle"]) for wh in wheels]
+        steer = [v[o + RO.W_STEER] for o in corners]
         h = (k - self.last_full_k) * self.dt if self.last_full_k is not None else 0.0
         spin_rate = self._integrate_spin(k)
         steer_rate = [(steer[j] - self._last_steer[j]) / h for j in range(4)] if h > 0 else [0.0] * 4
@@ -221,7 +219,7 @@ class StateValues:
             tfv = [sec, nsec, pos[0], pos[1], pos[2], q[0], q[1], q[2], q[3]]
             for j in range(4):          # base_link -> wheel_c_steer_link: travel, steer
                 wx, wy, wz = self.wheel_xyz[j]
-                tfv += (sec, nsec, wx, wy, wz + float(wheels[j]["wheel_travel"]))
+                tfv += (sec, nsec, wx, wy, wz + v[corners[j] + RO.W_WHEEL_TRAVEL])
                 tfv += quat_z(steer[j])
             for j in range(4):          # wheel_c_steer_link -> wheel_c: spin
                 tfv += (sec, nsec, 0.0, 0.0, 0.0)

@@ -12,21 +12,37 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
+from operator import itemgetter
 
 import numpy as np
 
 from ..config import vehicle as C
 from ..core import kinematics as kin
 from ..core import powertrain as pw
+from ..core import readout as RO
 from ..core import state as S
 from ..core import terrain
 from ..core.linalg3 import Z
-from ..core.dynamics import odometry, quat_to_R
 from ..core.equilibrium import static_equilibrium
 from ..core.integrators import all_finite
-from ..core.model import ModelError, VehicleModel, euler_zxy
+from ..core.model import ModelError, VehicleModel
 
 CORNERS = C.CORNER_NAMES
+#: outputs()' per-wheel keys (after "name") and their places in a readout block
+_WHEEL_ORDER = (("vertical_load", RO.W_VERTICAL_LOAD), ("longitudinal_force", RO.W_LONGITUDINAL_FORCE),
+                ("lateral_force", RO.W_LATERAL_FORCE), ("slip_angle", RO.W_SLIP_ANGLE),
+                ("longitudinal_slip", RO.W_LONGITUDINAL_SLIP), ("sliding", RO.W_SLIDING),
+                ("friction_utilisation", RO.W_FRICTION_UTILISATION), ("contact_point", RO.W_CONTACT_POINT),
+                ("wheel_spin_rate", RO.W_SPIN_RATE), ("camber_angle", RO.W_CAMBER), ("steer_angle", RO.W_STEER),
+                ("in_contact", RO.W_IN_CONTACT), ("beta", RO.W_BETA), ("beta_rate", RO.W_BETA_RATE),
+                ("wheel_travel", RO.W_WHEEL_TRAVEL), ("spring_force", RO.W_SPRING), ("damper_force", RO.W_DAMPER),
+                ("bump_stop_force", RO.W_BUMP_STOP), ("anti_roll_bar_force", RO.W_ARB),
+                ("actuator_length", RO.W_ACTUATOR_LENGTH), ("drive_torque", RO.W_DRIVE_TORQUE),
+                ("brake_torque", RO.W_BRAKE_TORQUE), ("aligning_moment", RO.W_ALIGNING_MOMENT),
+                ("overturning_moment", RO.W_OVERTURNING_MOMENT), ("compliance_steer", RO.W_COMPLIANCE_STEER),
+                ("compliance_camber", RO.W_COMPLIANCE_CAMBER))
+_WHEEL_KEYS = tuple(k for k, _ in _WHEEL_ORDER)
+_WHEEL_GET = tuple(itemgetter(*(RO.O_CORNERS + j * RO.W_STRIDE + i for _, i in _WHEEL_ORDER)) for j in range(4))
 
 
 class CommandError(ValueError):
@@ -121,6 +137,10 @@ class Simulator:
         self.n_gears = int(self.model.packed.pt[pw.P_N_GEARS])
         #: rad each way; a command beyond it is rejected (the linkage assembles up to it: config/linkage.py)
         self.max_steer = float(vehicle.steering_wheel_lock)
+        # readout(): camber to SAE (+1 left, -1 right) and the wheel centres' design heights
+        self._sides = np.array([c.info[kin.INFO_SIDE] for c in vehicle.corners], float)
+        self._wheel_z0 = np.array([c.hp[kin.HP_WHEEL_CENTER, Z] for c in vehicle.corners], float)
+        self._out = np.zeros(RO.N_OUT)
         self.command = Command()
         self.t = 0.0
         self.steps = 0
@@ -204,72 +224,49 @@ class Simulator:
         self.model.derivative(self.x, self.u, aux=buf)
         return buf
 
-    def outputs(self, aux=None):
-        """Everything a user reads, as plain floats and lists (SI, REP 103/105)."""
-        x = self.x
+    def readout(self, aux=None):
+        """Everything outputs() holds, as one list of floats in the layout of
+        core/readout.py (one compiled call; what the state messages are packed from)."""
         aux = self.aux() if aux is None else aux
-        R_IB = np.array(quat_to_R(*x[S.QUAT])).reshape(3, 3)
-        yaw, roll, pitch = euler_zxy(x)
-        od = odometry(x)
-        v_B, w_B = list(od[7:10]), list(od[10:13])
-        acc_S = aux[S.A_ACC_S:S.A_ACC_S + 3]
-        c, s = math.cos(yaw), math.sin(yaw)
-        acc_I = np.array([c * acc_S[0] - s * acc_S[1], s * acc_S[0] + c * acc_S[1], acc_S[2]])
-        # proper acceleration (what an IMU at the chassis CG reads), body frame
-        g = self.vehicle.gravity
-        imu_acc = R_IB.T @ (acc_I + np.array([0.0, 0.0, g]))
+        RO.readout(self.x, aux, self.model.disc, self.model.packed.pt, self.command.gear, self.vehicle.gravity,
+                   self._sides, self._wheel_z0, self._out)
+        return self._out.tolist()
+
+    def outputs(self, aux=None):
+        """Everything a user reads, as plain floats and lists (SI, REP 103/105; each value's
+        unit and sign: core/readout.py)."""
+        v = self.readout(aux)
         wheels = []
         for j in range(4):
-            b = j * S.A_STRIDE
-            wheels.append({
-                "name": CORNERS[j],
-                "vertical_load": aux[b + S.A_FZ], "longitudinal_force": aux[b + S.A_FX],
-                "lateral_force": aux[b + S.A_FY], "slip_angle": aux[b + S.A_ALPHA],
-                "longitudinal_slip": aux[b + S.A_KAPPA], "sliding": bool(aux[b + S.A_SLIDING] > 0.5),
-                "friction_utilisation": aux[b + S.A_UTIL],
-                "contact_point": aux[b + S.A_CONTACT:b + S.A_CONTACT + 3].tolist(),
-                "wheel_spin_rate": x[S.I_SPIN + j],
-                # camber to the ground, + top of the wheel leaning outward (SAE, both sides)
-                "camber_angle": self.vehicle.corners[j].info[kin.INFO_SIDE] * aux[b + S.A_GAMMA],
-                "steer_angle": aux[b + S.A_STEER], "in_contact": bool(aux[b + S.A_IN_CONTACT] > 0.5),
-                # suspension
-                "beta": x[S.I_BETA + j], "beta_rate": x[S.I_BETAD + j],
-                "wheel_travel": aux[b + S.A_WHEEL_Z] - self.vehicle.corners[j].hp[kin.HP_WHEEL_CENTER, Z],
-                "spring_force": aux[b + S.A_SPRING], "damper_force": aux[b + S.A_DAMPER],
-                "bump_stop_force": aux[b + S.A_STOP], "anti_roll_bar_force": aux[b + S.A_ARB],
-                "actuator_length": aux[b + S.A_ACT_LEN],
-                "drive_torque": aux[b + S.A_TDRIVE], "brake_torque": aux[b + S.A_TBRAKE],
-                # tyre moments about the contact point (N m): aligning + turns the wheel left,
-                # overturning + tilts its top to the right
-                "aligning_moment": aux[b + S.A_MZ], "overturning_moment": aux[b + S.A_MX],
-                # compliance (rad): steer + left, camber + top outward (SAE)
-                "compliance_steer": aux[b + S.A_COMP_STEER], "compliance_camber": aux[b + S.A_COMP_CAMBER],
-            })
-        st = aux[S.A_STEERING:S.A_STEERING + S.N_STO]
-        drv = aux[S.A_DRIVELINE:S.A_DRIVELINE + pw.N_DRV]
-        i_tot, _ = pw.gear_ratio(self.model.packed.pt, self.command.gear)
-        w_in = i_tot * float(self.model.packed.pt[pw.P_SHARE:pw.P_SHARE + 4] @ x[S.SPIN])
+            o = RO.O_CORNERS + j * RO.W_STRIDE
+            w = {"name": CORNERS[j]}
+            w.update(zip(_WHEEL_KEYS, _WHEEL_GET[j](v)))
+            w["sliding"] = w["sliding"] > 0.5
+            w["in_contact"] = w["in_contact"] > 0.5
+            w["contact_point"] = v[o + RO.W_CONTACT_POINT:o + RO.W_CONTACT_POINT + 3]
+            wheels.append(w)
+        st = v[RO.O_STEERING:RO.O_STEERING + 8]
         return {
             "t": self.t,
-            "position": x[S.POS].tolist(), "orientation_xyzw": x[S.QUAT].tolist(),
-            "yaw": yaw, "roll": roll, "pitch": pitch,
-            "velocity_body": v_B, "angular_velocity_body": w_B,
-            "acceleration_inertial": acc_I.tolist(), "imu_acceleration_body": imu_acc.tolist(),
-            "speed": float(np.linalg.norm(x[S.VEL][:2])),
-            "lateral_acceleration": float((R_IB.T @ acc_I)[1]),
+            "position": v[RO.O_POSITION:RO.O_POSITION + 3],
+            "orientation_xyzw": v[RO.O_ORIENTATION:RO.O_ORIENTATION + 4],
+            "yaw": v[RO.O_YAW], "roll": v[RO.O_ROLL], "pitch": v[RO.O_PITCH],
+            "velocity_body": v[RO.O_VELOCITY_BODY:RO.O_VELOCITY_BODY + 3],
+            "angular_velocity_body": v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3],
+            "acceleration_inertial": v[RO.O_ACCELERATION_INERTIAL:RO.O_ACCELERATION_INERTIAL + 3],
+            "imu_acceleration_body": v[RO.O_IMU_ACCELERATION:RO.O_IMU_ACCELERATION + 3],
+            "speed": v[RO.O_SPEED], "lateral_acceleration": v[RO.O_LATERAL_ACCELERATION],
             "wheels": wheels,
-            "engine_speed": x[S.I_ENGINE], "engine_torque": drv[pw.DRV_ENGINE_TORQUE],
+            "engine_speed": v[RO.O_ENGINE_SPEED], "engine_torque": v[RO.O_ENGINE_TORQUE],
             "gear": self.command.gear,
-            "clutch_engagement": drv[pw.DRV_CLUTCH_ENGAGEMENT], "clutch_slip_speed": x[S.I_ENGINE] - w_in,
-            "clutch_locked": bool(self.model.disc[pw.D_CLUTCH_LOCKED]),
-            "engine_stalled": bool(self.model.disc[pw.D_STALLED]),
-            "throttle_applied": drv[pw.DRV_THROTTLE],
-            "half_shaft_torque": [drv[pw.DRV_DRIVE_TORQUE + j] for j in range(4)],
-            "sliding_wheels": int(sum(w["sliding"] for w in wheels)),
+            "clutch_engagement": v[RO.O_CLUTCH_ENGAGEMENT], "clutch_slip_speed": v[RO.O_CLUTCH_SLIP_SPEED],
+            "clutch_locked": v[RO.O_CLUTCH_LOCKED] > 0.5, "engine_stalled": v[RO.O_ENGINE_STALLED] > 0.5,
+            "throttle_applied": v[RO.O_THROTTLE_APPLIED],
+            "half_shaft_torque": v[RO.O_HALF_SHAFT_TORQUE:RO.O_HALF_SHAFT_TORQUE + 4],
+            "sliding_wheels": sum(w["sliding"] for w in wheels),
             # the steering system (msgs/msg/SteeringState.msg): angles and torques + left, rack
             # travel and forces + towards the left (body y)
-            "steering_wheel_angle": st[S.STO_WHEEL_ANGLE], "steering_wheel_rate": st[S.STO_WHEEL_RATE],
-            "steering_wheel_torque": st[S.STO_WHEEL_TORQUE], "steering_column_torque": st[S.STO_COLUMN_TORQUE],
-            "rack_travel": st[S.STO_RACK], "rack_rate": st[S.STO_RACK_RATE],
-            "rack_force": st[S.STO_RACK_FORCE], "assist_force": st[S.STO_ASSIST],
+            "steering_wheel_angle": st[0], "steering_wheel_rate": st[1],
+            "steering_wheel_torque": st[2], "steering_column_torque": st[3],
+            "rack_travel": st[4], "rack_rate": st[5], "rack_force": st[6], "assist_force": st[7],
         }
