@@ -59,6 +59,8 @@ UNITS = {"t": "s", "x": "m", "y": "m", "yaw": "rad", "roll": "rad", "pitch": "ra
 for _c in CORNERS:
     for _k, _o, _u in WHEEL_CHANNELS:
         UNITS[f"{_k}_{_c}"] = _u
+#: per wheel: (sample key, outputs key) of each of its channels
+_WHEEL_SAMPLE_KEYS = tuple(tuple((f"{k}_{c}", ok) for k, ok, _ in WHEEL_CHANNELS) for c in CORNERS)
 
 
 def resolve_vehicle(vehicle):
@@ -104,10 +106,9 @@ def sample_from_outputs(o, command):
         if key in o:
             smp["steering_torque"] = float(o[key])
             break
-    for j, cn in enumerate(CORNERS):
-        wh = o["wheels"][j]
-        for k, ok, _ in WHEEL_CHANNELS:
-            smp[f"{k}_{cn}"] = float(wh[ok])
+    for wh, keys in zip(o["wheels"], _WHEEL_SAMPLE_KEYS):
+        for key, ok in keys:
+            smp[key] = float(wh[ok])
     smp.obs = observation(o["t"], p, o["orientation_xyzw"], v, w, o["engine_speed"], o["gear"])
     return smp
 
