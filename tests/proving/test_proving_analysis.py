@@ -147,6 +147,30 @@ def test_the_yaw_rate_peak_frequency_is_the_resonance_and_none_without_one():
             assert got == pytest.approx(peak, rel=0.05)            # the grid's spacing: 8 % per step
 
 
+def test_the_swept_sines_peak_frequency_is_searched_between_grid_points():
+    """With the estimate at any frequency (the swept sine's), the peak of a resonance lies
+    within 0.2 % of the exact one on a grid 8 % apart; without it (a continuous sine's
+    frequencies), it is the grid's own frequency."""
+    from vehicle_sim.proving.result import Result
+    from vehicle_sim.proving.transient import _frequency_metrics
+
+    f = np.geomspace(0.1, 2.0, 36)
+    for zeta, wn in ((0.3, 6.0), (0.25, 7.0), (0.5, 4.0)):
+        def H(fs):
+            s = 2j * np.pi * np.asarray(fs)
+            return 1.0 / (1 + 2 * zeta * s / wn + (s / wn) ** 2)
+        peak = wn * math.sqrt(1 - 2 * zeta ** 2) / (2 * math.pi)
+        coarse, fine = Result("iso7401", "test", {}), Result("iso7401", "test", {})
+        _frequency_metrics(coarse, f, H(f), H(f), 0.3)
+        _frequency_metrics(fine, f, H(f), H(f), 0.3, refine=H)
+        assert coarse.value("yaw_rate_peak_frequency_hz") in f
+        assert abs(coarse.value("yaw_rate_peak_frequency_hz") / peak - 1) > 3e-3    # the grid misses it
+        assert fine.value("yaw_rate_peak_frequency_hz") == pytest.approx(peak, rel=2e-3)
+        exact_ratio = abs(H([peak])[0]) / fine.value("yaw_rate_gain_0hz")
+        assert fine.value("yaw_rate_peak_ratio") == pytest.approx(exact_ratio, rel=1e-5)
+        assert coarse.value("yaw_rate_peak_ratio") < fine.value("yaw_rate_peak_ratio")
+
+
 def test_the_frequency_response_of_a_held_input_leaves_out_no_hold_delay():
     """A first-order lag driven by a swept sine held every 10 ms (as the procedures'
     commands are), its response exact at the samples: with ``hold`` the estimate is the

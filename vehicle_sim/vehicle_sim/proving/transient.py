@@ -42,6 +42,8 @@ from .result import Figure, Panel, Result, Series
 from .steady import gear_for_speed
 
 DEG = 180.0 / math.pi
+#: points of the swept sine's H evaluated between the grid's neighbours of its peak gain
+REFINE_POINTS = 81
 CHANNELS = ["run", "t", "swa", "yaw_rate", "ay", "speed", "sideslip", "roll", "throttle"]
 
 
@@ -226,31 +228,51 @@ def iso7401(vehicle, *, speed_kmh=80.0, target_ay=4.0, ramp_time=0.1, hold=4.0, 
                                                        hold=bk.period)
             prog(f"continuous sine at {f:g} Hz evaluated", 1.0)
         runs = f"0 step steer, 1..{len(freqs)} continuous sine at " + ", ".join(f"{f:g}" for f in freqs) + " Hz"
+        refine = None             # a sine's H is known at its own frequency only
     else:
         rec = sweep_run(bk, speed, sign * a_sw, f0=f0, f1=f1, sweep_time=sweep_time,
                         record=lambda s: out(s, run=1))
         t, sw = rec.array("t"), rec.array("swa")
-        Hr = frequency_response(t, sw, rec.array("yaw_rate"), freqs, hold=bk.period)
+        yaw_rate = rec.array("yaw_rate")
+        Hr = frequency_response(t, sw, yaw_rate, freqs, hold=bk.period)
         Ha = frequency_response(t, sw, rec.array("ay"), freqs, hold=bk.period)
         prog("swept sine evaluated", 1.0)
         runs = "0 step steer, 1 swept sine"
         dist = None
-    _frequency_metrics(res, freqs, Hr, Ha, gain_fit_max_hz, every=1 if sine else 4, distortion=dist)
+
+        def refine(f):
+            return frequency_response(t, sw, yaw_rate, f, hold=bk.period)
+    _frequency_metrics(res, freqs, Hr, Ha, gain_fit_max_hz, every=1 if sine else 4, distortion=dist,
+                       refine=refine)
     res.set_channels(out.channels(CHANNELS, {"run": runs}))
     _figures(res, out, freqs, Hr, Ha, yr, ya, t_step, "continuous sine" if sine else "swept sine")
     return res
 
 
-def _frequency_metrics(res, freqs, Hr, Ha, f_fit, every=4, distortion=None):
+def _frequency_metrics(res, freqs, Hr, Ha, f_fit, every=4, distortion=None, refine=None):
+    """The frequency-response metrics and table; ``refine(f) -> H_yaw_rate(f)`` (the swept
+    sine's estimate at any frequency) places the gain's peak between grid points."""
     gr, ga = np.abs(Hr), np.abs(Ha)
     g0 = gain_at_zero(freqs, gr, f_fit)
     res.add("yaw_rate_gain_0hz", g0, "1/s", "yaw-rate gain at 0 Hz ((rad/s) per rad of steering-wheel angle)",
             summary=True)
     k = int(np.argmax(gr))
-    res.add("yaw_rate_peak_ratio", float(gr[k] / g0), "1", "largest yaw-rate gain over the 0 Hz gain")
+    f_peak, g_peak = float(freqs[k]), float(gr[k])
+    if refine is not None and 0 < k < len(freqs) - 1:
+        # the swept sine's H holds at any frequency: the peak between the grid's neighbours
+        # of its largest gain, to 0.2 % of frequency instead of the grid's spacing
+        fine = np.geomspace(freqs[k - 1], freqs[k + 1], REFINE_POINTS)
+        g_fine = np.abs(refine(fine))
+        j = int(np.argmax(g_fine))
+        if g_fine[j] > g_peak:
+            f_peak, g_peak = float(fine[j]), float(g_fine[j])
+    res.add("yaw_rate_peak_ratio", g_peak / g0, "1", "largest yaw-rate gain over the 0 Hz gain")
     # k = 0: the gain falls from the lowest frequency on, no resonance in the band
-    res.add("yaw_rate_peak_frequency_hz", float(freqs[k]) if k else None, "Hz",
-            "frequency of the largest yaw-rate gain", "" if k else f"no peak: the gain is largest at the lowest frequency analysed ({freqs[0]:g} Hz)")
+    where = ("the swept sine's estimate searched finely around the grid's largest gain" if refine is not None
+             else "the largest of the frequencies analysed")
+    res.add("yaw_rate_peak_frequency_hz", f_peak if k else None, "Hz",
+            f"frequency of the largest yaw-rate gain ({where})",
+            "" if k else f"no peak: the gain is largest at the lowest frequency analysed ({freqs[0]:g} Hz)")
     ph_r = np.unwrap(np.angle(Hr))
     ph_a = np.unwrap(np.angle(Ha))
     res.add("yaw_rate_phase_lag_1hz_deg", float(-np.interp(1.0, freqs, ph_r) * DEG), "deg",
