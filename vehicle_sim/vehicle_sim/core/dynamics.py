@@ -120,6 +120,12 @@ def quat_to_R(qx, qy, qz, qw):
 
 
 @njit(**_JIT)
+def euler_zxy_of_R(R):
+    """(yaw, roll, pitch) of R_IB = Rz(yaw) Rx(roll) Ry(pitch) (9-tuple, row major)."""
+    return math.atan2(-R[1], R[4]), math.asin(max(-1.0, min(1.0, R[7]))), math.atan2(-R[6], R[8])
+
+
+@njit(**_JIT)
 def odometry(x):
     """(position, orientation (x, y, z, w), v_B, w_B) of the chassis: its CG position and
     velocity and its angular velocity, the two velocities in the body frame (R_IB^T v_I,

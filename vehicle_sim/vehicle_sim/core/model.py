@@ -347,11 +347,7 @@ def rotation_zxy(yaw, roll, pitch):
 
 def euler_zxy(x):
     """(yaw, roll, pitch) of the state's orientation, R_IB = Rz Rx Ry."""
-    R = np.array(dynamics.quat_to_R(*x[S.QUAT])).reshape(3, 3)
-    yaw = math.atan2(-R[0, 1], R[1, 1])
-    roll = math.asin(max(-1.0, min(1.0, R[2, 1])))
-    pitch = math.atan2(-R[2, 0], R[2, 2])
-    return yaw, roll, pitch
+    return dynamics.euler_zxy_of_R(dynamics.quat_to_R(*x[S.QUAT]))
 
 
 def quat_from_R(R):

@@ -21,7 +21,7 @@ from numba import njit
 
 from . import powertrain as pw
 from . import state as S
-from .dynamics import odometry, quat_to_R
+from .dynamics import euler_zxy_of_R, odometry, quat_to_R
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
@@ -81,6 +81,8 @@ W_DRIVE_TORQUE = 26       # N m, on the spin axis
 W_BRAKE_TORQUE = 27       # N m, signed, on the spin axis
 W_STRIDE = 28
 N_OUT = O_CORNERS + 4 * W_STRIDE
+#: where each corner's block starts
+CORNER_BLOCKS = tuple(O_CORNERS + j * W_STRIDE for j in range(4))
 
 #: aux offsets (state.py A_*) copied into the corner block, in the block's order
 #: (-1: computed here)
@@ -104,10 +106,8 @@ def readout(x, aux, disc, pt, gear, gravity, side, wheel_z0, out):
     od = odometry(x)
     for i in range(13):
         out[i] = od[i]                        # position, orientation, v_B, w_B
-    yaw = math.atan2(-R[1], R[4])
+    yaw, out[O_ROLL], out[O_PITCH] = euler_zxy_of_R(R)
     out[O_YAW] = yaw
-    out[O_ROLL] = math.asin(max(-1.0, min(1.0, R[7])))
-    out[O_PITCH] = math.atan2(-R[6], R[8])
     a = S.A_ACC_S
     c, s = math.cos(yaw), math.sin(yaw)
     ax = c * aux[a] - s * aux[a + 1]

@@ -46,7 +46,7 @@ import numpy as np
 
 from ..drivers import Command
 from ..bag.cdr import get_path, read_stamp
-from ..core.dynamics import quat_to_R
+from ..core.dynamics import euler_zxy_of_R, quat_to_R
 from ..proving.backend import CORNERS, resolve_vehicle, sample_from_outputs
 from ..sim.outputs import frames
 from ..sim.topics import TOPICS, topic_name
@@ -86,10 +86,12 @@ def outputs_from_fields(t, f, gravity):
 
     Orientation and velocities from the odometry (twist in base_link); the coordinate
     acceleration from the IMU's proper acceleration (body frame, imu_link = base_link):
-    a_I = R_IB a_imu - g e_z; angles as ``core.model.euler_zxy`` (R_IB = Rz Rx Ry)."""
+    a_I = R_IB a_imu - g e_z; angles by ``core.dynamics.euler_zxy_of_R``, as outputs() (R_IB = Rz Rx Ry)."""
     od, imu = f["odom"], f["imu"]
     q = [od[f"pose.pose.orientation.{a}"] for a in "xyzw"]
-    R = np.array(quat_to_R(*q)).reshape(3, 3)        # the simulator's own (outputs())
+    R9 = quat_to_R(*q)                                # the simulator's own (outputs())
+    yaw, roll, pitch = euler_zxy_of_R(R9)
+    R = np.array(R9).reshape(3, 3)
     v_B = [od[f"twist.twist.linear.{a}"] for a in "xyz"]
     w_B = [od[f"twist.twist.angular.{a}"] for a in "xyz"]
     v_I = R @ np.array(v_B)
@@ -103,8 +105,7 @@ def outputs_from_fields(t, f, gravity):
         w["brake_torque"] = math.nan
         wheels.append(w)
     return {"t": t, "position": [od[f"pose.pose.position.{a}"] for a in "xyz"], "orientation_xyzw": q,
-            "yaw": math.atan2(-R[0, 1], R[1, 1]), "roll": math.asin(max(-1.0, min(1.0, R[2, 1]))),
-            "pitch": math.atan2(-R[2, 0], R[2, 2]), "velocity_body": v_B, "angular_velocity_body": w_B,
+            "yaw": yaw, "roll": roll, "pitch": pitch, "velocity_body": v_B, "angular_velocity_body": w_B,
             "acceleration_inertial": acc_I.tolist(), "speed": math.hypot(v_I[0], v_I[1]),
             "wheels": wheels, "engine_speed": f["powertrain_state"]["engine_speed"],
             "gear": int(f["powertrain_state"]["gear"]),

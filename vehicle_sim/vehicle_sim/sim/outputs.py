@@ -182,7 +182,7 @@ class StateValues:
                                        *v[RO.O_HALF_SHAFT_TORQUE:RO.O_HALF_SHAFT_TORQUE + 4],
                                        v[RO.O_THROTTLE_APPLIED])
         if "odom" in want:
-            out["odom"] = (sec, nsec, *v[0:13])      # position, orientation, v_B, w_B
+            out["odom"] = (sec, nsec, *v[RO.O_POSITION:RO.O_ANGULAR_VELOCITY_BODY + 3])   # p, q, v_B, w_B
         if not full:
             return out
         if "steering_state" in want:
@@ -192,7 +192,7 @@ class StateValues:
         if "imu" in want:
             w = v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3]
             out["imu"] = (sec, nsec, *q, *w, *v[RO.O_IMU_ACCELERATION:RO.O_IMU_ACCELERATION + 3])
-        corners = [RO.O_CORNERS + j * RO.W_STRIDE for j in range(4)]
+        corners = RO.CORNER_BLOCKS
         if "tire_states" in want:
             tv = [sec, nsec]
             for o in corners:

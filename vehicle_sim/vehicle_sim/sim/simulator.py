@@ -42,7 +42,7 @@ _WHEEL_ORDER = (("vertical_load", RO.W_VERTICAL_LOAD), ("longitudinal_force", RO
                 ("overturning_moment", RO.W_OVERTURNING_MOMENT), ("compliance_steer", RO.W_COMPLIANCE_STEER),
                 ("compliance_camber", RO.W_COMPLIANCE_CAMBER))
 _WHEEL_KEYS = tuple(k for k, _ in _WHEEL_ORDER)
-_WHEEL_GET = tuple(itemgetter(*(RO.O_CORNERS + j * RO.W_STRIDE + i for _, i in _WHEEL_ORDER)) for j in range(4))
+_WHEEL_GET = tuple(itemgetter(*(o + i for _, i in _WHEEL_ORDER)) for o in RO.CORNER_BLOCKS)
 
 
 class CommandError(ValueError):
@@ -237,10 +237,9 @@ class Simulator:
         unit and sign: core/readout.py)."""
         v = self.readout(aux)
         wheels = []
-        for j in range(4):
-            o = RO.O_CORNERS + j * RO.W_STRIDE
-            w = {"name": CORNERS[j]}
-            w.update(zip(_WHEEL_KEYS, _WHEEL_GET[j](v)))
+        for name, o, get in zip(CORNERS, RO.CORNER_BLOCKS, _WHEEL_GET):
+            w = {"name": name}
+            w.update(zip(_WHEEL_KEYS, get(v)))
             w["sliding"] = w["sliding"] > 0.5
             w["in_contact"] = w["in_contact"] > 0.5
             w["contact_point"] = v[o + RO.W_CONTACT_POINT:o + RO.W_CONTACT_POINT + 3]
