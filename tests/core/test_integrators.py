@@ -57,3 +57,25 @@ def test_integrators_converge_at_their_order(method, order):
     ratio = errs[0] / errs[1]
     print(f"{method}: error ratio on halving dt {ratio:.2f} (expected {2 ** order})")
     assert 0.7 * 2 ** order < ratio < 1.4 * 2 ** order
+
+
+def test_the_integrator_study_reproduces_the_compiled_rk4():
+    """tests/core/integrator_study.py drives the stages from Python with the compiled loop's
+    bookkeeping; its RK4 at 1 ms must be today's integrator (to rounding), or its rows
+    would measure the harness rather than the methods. The compliant car exercises the
+    rack as a coordinate."""
+    import json
+
+    import integrator_study as study
+    from speed_reference import REFERENCE, manoeuvre
+    from vehicle_sim.config import vehicle as C
+
+    with open(REFERENCE) as f:
+        car = json.load(f)["cars"]["macpherson_compliant"]
+    compiled = manoeuvre(C.vehicle_from_dict(car["vehicle"], "<compliant>"), duration=2.0)
+    python = study.manoeuvre(C.vehicle_from_dict(car["vehicle"], "<compliant>"), "rk4", 1e-3, duration=2.0)
+    assert np.abs(compiled[-1] - compiled[0]).max() > 1.0        # it moved
+    assert study.deviation(python, compiled) < 1e-10
+    # and a different method is not the same (the comparison can fail)
+    other = study.manoeuvre(C.vehicle_from_dict(car["vehicle"], "<compliant>"), "ssprk3", 1e-3, duration=2.0)
+    assert study.deviation(other, compiled) > 1e-8
