@@ -59,3 +59,40 @@ def test_bench_json_line_holds_the_real_time_factors_and_the_breakdown(capsys):
         assert set(out["breakdown_us"][key]) == set(bench_profile.PIECES)
         assert set(out["rest_detail_us"][key]) == set(bench_profile.REST_PIECES)
     assert len(out["loadavg"]) == 3
+
+
+def test_stall_episodes_are_runs_of_late_deadlines():
+    from vehicle_sim.tools.bench_nodes import episodes
+
+    assert episodes([]) == 0
+    assert episodes([False, True, True, True, False, False, True, False, True]) == 3
+    assert episodes([True, False, True, True]) == 2      # a run at the start counts
+
+
+@pytest.mark.parametrize("a,t_a,b,t_b", [(10, 30000, 5, 30000), (3, 60000, 12, 30000), (29, 30000, 17, 30000)])
+def test_stall_ratio_interval_is_the_exact_binomial_one(a, t_a, b, t_b):
+    """The interval of bench_nodes.rate_ratio against an independent construction: the
+    Clopper-Pearson bounds on p found as roots of the binomial tail probabilities."""
+    from scipy.optimize import brentq
+    from scipy.stats import binom
+    from vehicle_sim.tools.bench_nodes import rate_ratio
+
+    n = a + b
+    p_lo = brentq(lambda p: binom.sf(a - 1, n, p) - 0.025, 1e-12, 1 - 1e-12)     # P(X >= a) = 2.5 %
+    p_hi = brentq(lambda p: binom.cdf(a, n, p) - 0.025, 1e-12, 1 - 1e-12)        # P(X <= a) = 2.5 %
+    ratio, lo, hi = rate_ratio(a, t_a, b, t_b)
+    assert ratio == pytest.approx((a / t_a) / (b / t_b), rel=1e-12)
+    assert lo == pytest.approx(p_lo / (1 - p_lo) * t_b / t_a, rel=1e-7)
+    assert hi == pytest.approx(p_hi / (1 - p_hi) * t_b / t_a, rel=1e-7)
+    assert lo < ratio < hi
+
+
+def test_stall_ratio_interval_edges():
+    from vehicle_sim.tools.bench_nodes import rate_ratio
+
+    ratio, lo, hi = rate_ratio(0, 30000, 4, 30000)
+    assert ratio == 0.0 and lo == 0.0 and 0.5 < hi < 5.0
+    ratio, lo, hi = rate_ratio(3, 30000, 0, 30000)        # no bare-loop stall: no upper bound
+    assert ratio == 3.0 and hi is None and 0.0 < lo < 3.0
+    _, lo, hi = rate_ratio(8, 30000, 8, 30000)            # equal counts: symmetric on a log scale
+    assert lo * hi == pytest.approx(1.0, rel=1e-9)

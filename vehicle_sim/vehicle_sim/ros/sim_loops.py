@@ -70,7 +70,7 @@ class PacingLoops:
         return response
 
     def init_pacing(self):
-        self.loop_stats = {"late_ticks": 0, "ticks": 0, "overruns": 0, "dropped_time": 0.0,
+        self.loop_stats = {"late_ticks": 0, "late_episodes": 0, "ticks": 0, "overruns": 0, "dropped_time": 0.0,
                            "lockstep_resends": 0, "lockstep_timeouts": 0}
         self.max_lateness = 0.0
         self.lockstep_times = None
@@ -283,6 +283,7 @@ class PacingLoops:
         s, st, ctx = self.session, self.loop_stats, self.context
         max_catch_up = self.cfg.max_catch_up
         dt_wall = s.dt / self.real_time_factor
+        was_late = False
         while not s.stopped and ctx.ok():
             if s.paused or self._waiting_for_first_command():
                 self._set_deferred(False)
@@ -308,6 +309,11 @@ class PacingLoops:
                 # steps due more than one period ago are late
                 late = min(behind, max(0, int((now - wall0) / dt_wall - 1.0) + k0 - s.k))
                 st["late_ticks"] += late
+                # one stall makes several ticks late at once: an episode is a run of late
+                # steps after an on-time one (the count rare stalls are compared by)
+                if late and not was_late:
+                    st["late_episodes"] += 1
+                was_late = late > 0
                 st["ticks"] += behind
                 if behind * dt_wall > max_catch_up:
                     # too far behind to catch up: drop the time, keep stepping from now

@@ -20,7 +20,12 @@ SingleThreadedExecutor, so that the observer is not the bottleneck):
   one, so the ratio stays finite). Both counts come from rare stalls of the machine (a
   wake-up a few ms late makes a few late deadlines at once), so a baseline shorter than
   the case weighs a handful of events against another handful: with equal lengths,
-  bracketing the case, the ratio compares like with like.
+  bracketing the case, the ratio compares like with like. The same comparison by stalls
+  (``stall_ratio_*``: the simulator's ``late_episodes``, runs of late ticks after an
+  on-time one, per tick, over the bare loop's runs of late wake-ups per wake-up) counts
+  independent events, so it comes with an exact 95 % interval
+  (``stall_ratio_*_interval``, :func:`rate_ratio`): a late ratio of 1.7 from 29 late ticks
+  against 17 is a handful of stalls against another handful, and the interval says so.
 * ``lockstep``: lockstep mode with the driver node (the paper's turn,
   scenarios/paper_turn_double_wishbone.yaml) as an external controller in a third
   process at 100 Hz, odometry also collected here; alternating with the same closed loop
@@ -59,7 +64,9 @@ CASES = ("realtime100", "realtime500", "lockstep")
 
 
 def baseline(seconds=5.0, period=1e-3):
-    """A bare loop sleeping to absolute deadlines every ``period``: how late it wakes."""
+    """A bare loop sleeping to absolute deadlines every ``period``: how late it wakes
+    (``late``: wake-ups more than a period late; ``episodes``: runs of them after an
+    on-time one, the stalls, counted as the simulator counts its ``late_episodes``)."""
     lat = []
     t0 = time.monotonic()
     n = int(seconds / period)
@@ -69,10 +76,31 @@ def baseline(seconds=5.0, period=1e-3):
         if r > 0:
             time.sleep(r)
         lat.append(time.monotonic() - dl)
+    flags = [x > period for x in lat]
     lat.sort()
-    late = sum(x > period for x in lat)
-    return {"wakeups": n, "late": late, "late_fraction": late / n, "p50_ms": lat[n // 2] * 1e3,
-            "p99_ms": lat[int(n * 0.99)] * 1e3, "max_ms": lat[-1] * 1e3}
+    late = sum(flags)
+    return {"wakeups": n, "late": late, "late_fraction": late / n, "episodes": episodes(flags),
+            "p50_ms": lat[n // 2] * 1e3, "p99_ms": lat[int(n * 0.99)] * 1e3, "max_ms": lat[-1] * 1e3}
+
+
+def episodes(late_flags):
+    """Runs of True in a sequence of per-deadline lateness flags (a stall makes several
+    consecutive deadlines late: one episode)."""
+    return sum(f and not (i and late_flags[i - 1]) for i, f in enumerate(late_flags))
+
+
+def rate_ratio(a, t_a, b, t_b, level=0.95):
+    """Ratio of two Poisson rates, a events in exposure t_a over b in t_b, with its
+    exact conditional (Clopper-Pearson) interval: given n = a + b, a is binomial with
+    p = r_a t_a / (r_a t_a + r_b t_b). (ratio, low, high); b = 0 counts as one event for
+    the ratio (as ``late_ratio`` does), high is None (unbounded) when b = 0."""
+    from scipy.stats import beta
+
+    n, q = a + b, (1.0 - level) / 2.0
+    odds = lambda p: p / (1.0 - p) * t_b / t_a  # noqa: E731
+    lo = odds(beta.ppf(q, a, n - a + 1)) if a > 0 else 0.0
+    hi = odds(beta.ppf(1.0 - q, a + 1, n - a)) if b > 0 else None
+    return (a / t_a) / (max(b, 1) / t_b), lo, hi
 
 
 def _summary(proc):
@@ -86,7 +114,8 @@ def combine(*runs):
     """One baseline from several bare-loop runs (counts added; p50/p99 of the longest)."""
     n, late = sum(r["wakeups"] for r in runs), sum(r["late"] for r in runs)
     out = dict(max(runs, key=lambda r: r["wakeups"]))
-    out.update(wakeups=n, late=late, late_fraction=late / n, max_ms=max(r["max_ms"] for r in runs), runs=len(runs))
+    out.update(wakeups=n, late=late, late_fraction=late / n, episodes=sum(r["episodes"] for r in runs),
+               max_ms=max(r["max_ms"] for r in runs), runs=len(runs))
     return out
 
 
@@ -115,13 +144,17 @@ def realtime_case(publish_rate, duration, subscribe="all", priority=0, baseline_
     w = [t for t in odom.received if odom.received[0] + 1.0 <= t <= odom.received[-1] - 1.0] if len(odom) else []
     res = {"publish_rate": publish_rate, "duration": duration,
            "real_time_factor": s["real_time_factor"], "late_tick_fraction": s["late_tick_fraction"],
-           "late_ticks": s["late_ticks"], "ticks": s["ticks"], "max_lateness_ms": s["max_lateness_ms"],
+           "late_ticks": s["late_ticks"], "late_episodes": s["late_episodes"], "ticks": s["ticks"],
+           "max_lateness_ms": s["max_lateness_ms"],
            "overruns": s["overruns"], "publish_ms_mean": s.get("publish_ms_mean"),
            "send_max_ms": s.get("send_max_ms"), "publish_thread": bool(thread),
            "physics_wall_s": s.get("physics_wall_s"), "odom_received": len(odom),
            "odom_rate_hz": testing.measured_rate(w), "wall_incl_shutdown": wall,
            "messages_received": sum(len(c) for c in cols.values()), "baseline": base}
     res["late_ratio"] = res["late_tick_fraction"] / max(base["late_fraction"], 1.0 / base["wakeups"])
+    # the same comparison by stalls: independent events, so the ratio has an honest interval
+    res["stall_ratio"], lo, hi = rate_ratio(res["late_episodes"], res["ticks"], base["episodes"], base["wakeups"])
+    res["stall_ratio_interval"] = [lo, hi]
     res["ok"] = abs(res["real_time_factor"] - 1.0) <= 0.002 and res["late_ratio"] <= 1.5
     return res
 
@@ -265,15 +298,25 @@ def realtime_figures(seconds, baseline_seconds, rates=(100, 500), subscribe="all
         log(f"realtime  1 kHz physics, {rate} Hz publishing, {seconds:g} s: real-time factor "
             f"{r['real_time_factor']:.5f}, late ticks {r['late_tick_fraction']:.3%} ({r['late_ticks']}/{r['ticks']}, "
             f"max lateness {r['max_lateness_ms']:.1f} ms, {r['overruns']} overruns), bare loop late "
-            f"{b['late_fraction']:.3%} ({b['late']}/{b['wakeups']}) -> late ratio {r['late_ratio']:.2f}; "
+            f"{b['late_fraction']:.3%} ({b['late']}/{b['wakeups']}) -> late ratio {r['late_ratio']:.2f}; stalls: "
+            f"{r['late_episodes']} against the bare loop's {b['episodes']} -> stall ratio {r['stall_ratio']:.2f} "
+            f"(95 % interval {_interval(r['stall_ratio_interval'])}); "
             f"{r['publish_ms_mean']:.3f} ms per publish, odom {r['odom_rate_hz']:.2f} Hz received "
             f"-> {'OK' if r['ok'] else 'MISSED TARGET'}")
         out[f"realtime_rtf_{rate}"] = round(r["real_time_factor"], 5)
         out[f"late_ratio_{rate}"] = round(r["late_ratio"], 3)
+        out[f"stall_ratio_{rate}"] = round(r["stall_ratio"], 3)
+        out[f"stall_ratio_{rate}_interval"] = [None if v is None else round(v, 3) for v in r["stall_ratio_interval"]]
         out[f"realtime_{rate}"] = {k: (round(v, 5) if isinstance(v, float) else v) for k, v in r.items()
-                                   if k not in ("baseline", "ok")}
+                                   if k not in ("baseline", "ok", "stall_ratio_interval")}
         out[f"realtime_{rate}"]["baseline_late_fraction"] = round(b["late_fraction"], 5)
+        out[f"realtime_{rate}"]["baseline_episodes"] = b["episodes"]
     return out
+
+
+def _interval(iv):
+    lo, hi = iv
+    return f"{lo:.2f}-{'inf' if hi is None else f'{hi:.2f}'}"
 
 
 def add_arguments(ap):
