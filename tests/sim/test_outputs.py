@@ -198,3 +198,30 @@ _FROM_AUX = {"vertical_load": "FZ", "longitudinal_force": "FX", "lateral_force":
              "anti_roll_bar_force": "ARB", "actuator_length": "ACT_LEN", "drive_torque": "TDRIVE",
              "brake_torque": "TBRAKE", "aligning_moment": "MZ", "overturning_moment": "MX",
              "compliance_steer": "COMP_STEER", "compliance_camber": "COMP_CAMBER"}
+
+
+def test_the_one_call_readout_gives_the_bits_of_the_evaluation_then_the_readout():
+    """Simulator.readout() evaluates and reads out in one compiled call
+    (core/readout.evaluate); with an evaluation's aux given it only reads out. Both give
+    the same vector, bit for bit, over a run that throttles, brakes and steers; where the
+    model cannot be evaluated the one call raises the ModelError the evaluation raises."""
+    from vehicle_sim.core import state as S
+    from vehicle_sim.core.model import ModelError
+
+    sim = Simulator(os.path.join(VEHICLE_DIR, "paper_double_wishbone.yaml"))
+    sim.reset(speed=25.0, gear=4)
+    n = 0
+    for k in range(120):
+        sim.set_command(Command(throttle=0.5 if k < 60 else 0.0, brake=0.0 if k < 60 else 0.4, gear=4,
+                                steering_wheel_angle=0.6 * math.sin(0.1 * k)))
+        sim.step(10)
+        one, two = sim.readout(), sim.readout(sim.aux())
+        assert one == two, f"period {k}"
+        n += len(one)
+    assert n == 120 * len(one)
+    sim.x[S.I_BETA] = 10.0                  # a linkage that cannot be assembled
+    with pytest.raises(ModelError) as e1:
+        sim.readout()
+    with pytest.raises(ModelError) as e2:
+        sim.aux()
+    assert str(e1.value) == str(e2.value)

@@ -32,6 +32,7 @@ from . import kinematics as kin
 from . import linalg3 as la
 from . import loads
 from . import powertrain as pw
+from . import readout
 from . import state as S
 from . import steering
 from . import terrain as terrain_mod
@@ -91,6 +92,7 @@ class VehicleModel:
         self.disc = np.zeros(pw.N_DISC, dtype=np.int64)
         self._work = dynamics.make_work()
         self._aux = np.zeros(S.N_AUX)
+        self._ro_work = None      # readout(): its xdot and aux, made at the first call
         self._aux0 = np.zeros(S.N_AUX)
         self._tmp = np.zeros((6, S.N_X))
         self._zero_extra = np.zeros(S.N_GEN)
@@ -166,6 +168,19 @@ class VehicleModel:
         if not ok:
             raise ModelError(self._why(x, u))
         return xdot
+
+    def readout(self, x, u, gear, gravity, side, wheel_z0, out):
+        """``derivative`` at (x, u) and core/readout.py's vector from it into ``out``, in
+        one compiled call (``Simulator.readout``); raises ModelError as ``derivative``."""
+        x = np.ascontiguousarray(x, dtype=float)
+        u = np.ascontiguousarray(u, dtype=float)
+        if self._ro_work is None:
+            self._ro_work = (np.zeros_like(x), np.zeros(S.N_AUX))
+        xdot, aux = self._ro_work
+        if not readout.evaluate(x, u, self.P, self.disc, self._extra(x, u), xdot, aux, self._work, int(gear),
+                                float(gravity), side, wheel_z0, out):
+            raise ModelError(self._why(x, u))
+        return out
 
     def evaluate(self, x, u=None):
         """M, Q (loads incl. weight), h (velocity terms) and aux at (x, u): ``n_gen``

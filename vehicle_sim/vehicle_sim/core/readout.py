@@ -19,8 +19,10 @@ import math
 
 from numba import njit
 
+from . import dynamics
 from . import powertrain as pw
 from . import state as S
+from .borrow import borrowed
 from .dynamics import euler_zxy_of_R, odometry, quat_to_R
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -149,3 +151,16 @@ def readout(x, aux, disc, pt, gear, gravity, side, wheel_z0, out):
         out[o + W_BETA] = x[S.I_BETA + j]
         out[o + W_BETA_RATE] = x[S.I_BETAD + j]
         out[o + W_WHEEL_TRAVEL] = aux[b + S.A_WHEEL_Z] - wheel_z0[j]
+
+
+@njit(**_JIT)
+def evaluate(x, u, P, disc, Q_extra, xdot, aux, work, gear, gravity, side, wheel_z0, out):
+    """The evaluation at (x, u) (dynamics.derivative: xdot, aux) and ``readout`` from it,
+    in one compiled call (one argument unboxing instead of two: model.VehicleModel.readout);
+    False, with ``out`` untouched, if the model cannot be evaluated there."""
+    x, u, P, disc, Q_extra, xdot, aux, work, side, wheel_z0, out = borrowed(
+        (x, u, P, disc, Q_extra, xdot, aux, work, side, wheel_z0, out))
+    if not dynamics.derivative(x, u, P, disc, Q_extra, xdot, aux, work):
+        return False
+    readout(x, aux, disc, P[dynamics.PAR_PT], gear, gravity, side, wheel_z0, out)
+    return True

@@ -226,10 +226,15 @@ class Simulator:
 
     def readout(self, aux=None):
         """Everything outputs() holds, as one list of floats in the layout of
-        core/readout.py (one compiled call; what the state messages are packed from)."""
-        aux = self.aux() if aux is None else aux
-        RO.readout(self.x, aux, self.model.disc, self.model.packed.pt, self.command.gear, self.vehicle.gravity,
-                   self._sides, self._wheel_z0, self._out)
+        core/readout.py (what the state messages are packed from): at the current state
+        one compiled call evaluates the model and reads out; with ``aux`` (an evaluation's
+        outputs at this state) only the reading out."""
+        if aux is None:
+            self.model.readout(self.x, self.u, self.command.gear, self.vehicle.gravity, self._sides,
+                               self._wheel_z0, self._out)
+        else:
+            RO.readout(self.x, aux, self.model.disc, self.model.packed.pt, self.command.gear, self.vehicle.gravity,
+                       self._sides, self._wheel_z0, self._out)
         return self._out.tolist()
 
     def outputs(self, aux=None):

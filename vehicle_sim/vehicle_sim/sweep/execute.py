@@ -148,6 +148,9 @@ class _Recorder:
         self.deadline = deadline
         self.outputs = bool(need & set(M.OUTPUT_CHANNELS))
         self.cols = {k: [] for k in ("lateral_speed",) + (M.OUTPUT_CHANNELS if self.outputs else ())}
+        from ..core import readout
+
+        self.RO = readout
 
     def __call__(self, sim, obs, cmd):
         if time.monotonic() > self.deadline:
@@ -155,14 +158,16 @@ class _Recorder:
         c = self.cols
         c["lateral_speed"].append(obs.lateral_speed)
         if self.outputs:
-            o = sim.outputs()
-            c["roll"].append(o["roll"])
-            c["pitch"].append(o["pitch"])
-            c["longitudinal_acceleration"].append(o["imu_acceleration_body"][0])
-            c["sliding_wheels"].append(o["sliding_wheels"])
-            c["engine_torque"].append(float(o["engine_torque"]))
-            c["max_friction_utilisation"].append(max(w["friction_utilisation"] for w in o["wheels"]))
-            c["min_vertical_load"].append(min(w["vertical_load"] for w in o["wheels"]))
+            # Simulator.outputs()'s values, read from its flat vector (core/readout.py)
+            # without building the dict, at the state with the period's command applied
+            v, RO = sim.readout(), self.RO
+            c["roll"].append(v[RO.O_ROLL])
+            c["pitch"].append(v[RO.O_PITCH])
+            c["longitudinal_acceleration"].append(v[RO.O_IMU_ACCELERATION])
+            c["sliding_wheels"].append(sum(v[o + RO.W_SLIDING] > 0.5 for o in RO.CORNER_BLOCKS))
+            c["engine_torque"].append(v[RO.O_ENGINE_TORQUE])
+            c["max_friction_utilisation"].append(max(v[o + RO.W_FRICTION_UTILISATION] for o in RO.CORNER_BLOCKS))
+            c["min_vertical_load"].append(min(v[o + RO.W_VERTICAL_LOAD] for o in RO.CORNER_BLOCKS))
 
 
 def _scenario_channels(sw, sc, vpath, deadline):

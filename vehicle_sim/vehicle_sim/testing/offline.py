@@ -41,6 +41,7 @@ def run_offline(scenario, duration=None, control_rate=None, driver=None, simulat
     from ..drivers import observation
 
     from ..config import scenario as S
+    from ..core import readout as RO
     from ..sim.session import Initial, SafeCommand, Session, SessionConfig
     from ..sim.simulator import Command, Simulator
 
@@ -67,10 +68,14 @@ def run_offline(scenario, duration=None, control_rate=None, driver=None, simulat
     steering = getattr(drv, "steering", None)
 
     def answer(s):
-        o = sim.outputs()
-        # the same observation (and time arithmetic) as driver_nodes.driver_node from odom
-        obs = observation(s.t_ns / 1e9, o["position"], o["orientation_xyzw"],
-                          o["velocity_body"], o["angular_velocity_body"], o["engine_speed"], o["gear"])
+        # the values Simulator.outputs() holds, read from its flat vector (the dict costs
+        # as much again as the readout); the same observation (and time arithmetic) as
+        # driver_nodes.driver_node from odom
+        v = sim.readout()
+        obs = observation(s.t_ns / 1e9, v[RO.O_POSITION:RO.O_POSITION + 3], v[RO.O_ORIENTATION:RO.O_ORIENTATION + 4],
+                          v[RO.O_VELOCITY_BODY:RO.O_VELOCITY_BODY + 3],
+                          v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3], v[RO.O_ENGINE_SPEED],
+                          sim.command.gear)
         c = drv.update(obs)
         s.receive(Command(**c.as_dict()), s.t_ns)
         tr.t.append(sim.t)
@@ -78,7 +83,7 @@ def run_offline(scenario, duration=None, control_rate=None, driver=None, simulat
         tr.y.append(obs.y)
         tr.yaw.append(obs.yaw)
         tr.speed.append(obs.speed)
-        tr.lateral_acceleration.append(o["lateral_acceleration"])
+        tr.lateral_acceleration.append(v[RO.O_LATERAL_ACCELERATION])
         tr.yaw_rate.append(obs.yaw_rate)
         tr.engine_speed.append(obs.engine_speed)
         tr.gear.append(obs.gear)
