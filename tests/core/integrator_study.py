@@ -11,8 +11,12 @@ at the simulator's 1 kHz (and RK4 at other steps) and prints, per method, the la
 deviation from today's compiled RK4 at 1 ms, in the metric of test_speed_tolerance.py
 (per state component, relative to the largest magnitude that component reaches).
 
+Multistep methods (Adams-Bashforth, and Adams-Bashforth-Moulton as predictor and
+corrector) take one or two evaluations per step, but their history must restart at every
+command change (every 10 ms here, as from any controller), which costs them RK4 steps.
+
 The stages are driven from Python through ``VehicleModel.derivative`` (the compiled
-evaluation) with the compiled loop's bookkeeping around each step (``_rk_step``); for RK4
+evaluation) with the compiled loop's bookkeeping around each step (``_step``); for RK4
 at 1 ms that reproduces the compiled integrator to rounding
 (tests/core/test_integrators.py checks it), so the other rows differ by their method only.
 RK4 at 0.5 ms stands in for the converged solution: its row is today's own discretisation
@@ -37,15 +41,24 @@ TABLEAUS = {
     "kutta3": (((), (0.5,), (-1.0, 2.0)), (1 / 6, 2 / 3, 1 / 6)),
     "midpoint": (((), (0.5,)), (0.0, 1.0)),
 }
+#: Adams-Bashforth (4th order) weights of f_n, f_n-1, f_n-2, f_n-3, and Adams-Moulton's of
+#: f_n+1 (the predicted state's), f_n, f_n-1, f_n-2: multistep methods, one or two
+#: evaluations per step. The command changes every control period, so their history is
+#: restarted there (RK4 steps until it is full again, as each new period starts).
+AB4 = (55 / 24, -59 / 24, 37 / 24, -9 / 24)
+AM4 = (9 / 24, 19 / 24, -5 / 24, 1 / 24)
+MULTISTEP = ("ab4", "abm4")
 #: (method, dt in s) rows of the study
 CASES = (("rk4", 5e-4), ("rk4", 2e-3), ("ssprk3", 1e-3), ("kutta3", 1e-3), ("midpoint", 1e-3),
-         ("midpoint", 5e-4))
+         ("midpoint", 5e-4), ("ab4", 1e-3), ("abm4", 1e-3))
 
 
-def _rk_step(model, x, u, dt, tableau, aux0):
-    """One step of an explicit RK method with the compiled loop's bookkeeping
-    (core/integrators.integrate): spin signs before it, the first stage's outputs for the
-    mode updates, the quaternion renormalised after it. Returns the new state."""
+def _step(model, x, u, dt, method, aux0, hist):
+    """One step of ``method`` with the compiled loop's bookkeeping
+    (core/integrators.integrate): spin signs before it, the first evaluation's outputs
+    for the mode updates, the quaternion renormalised after it. ``hist``: the multistep
+    methods' past derivatives, newest first (updated in place). Returns (the new state,
+    the evaluations it took)."""
     from vehicle_sim.core import integrators
     from vehicle_sim.core import powertrain as pw
     from vehicle_sim.core import state as S
@@ -53,24 +66,37 @@ def _rk_step(model, x, u, dt, tableau, aux0):
     for j in range(4):
         w = x[S.I_SPIN + j]
         model.disc[pw.D_SPIN_SIGN + j] = 1 if w > 0.0 else (-1 if w < 0.0 else 0)
-    a, b = tableau
-    k = []
-    for i, row in enumerate(a):
-        xs = x.copy()
-        for aij, kj in zip(row, k):
-            xs += dt * aij * kj
-        k.append(model.derivative(xs, u, aux=aux0 if i == 0 else None))
-    xn = x.copy()
-    for bi, ki in zip(b, k):
-        xn += dt * bi * ki
+    f = model.derivative(x, u, aux=aux0)
+    if method in MULTISTEP:
+        hist[:] = [f] + hist[:3]
+    if method in MULTISTEP and len(hist) == 4:
+        xn = x + dt * sum(c * fk for c, fk in zip(AB4, hist))
+        n_eval = 1
+        if method == "abm4":
+            fp = model.derivative(xn, u)
+            xn = x + dt * (AM4[0] * fp + sum(c * fk for c, fk in zip(AM4[1:], hist)))
+            n_eval = 2
+    else:
+        a, b = TABLEAUS["rk4" if method in MULTISTEP else method]
+        k = [f]
+        for row in a[1:]:
+            xs = x.copy()
+            for aij, kj in zip(row, k):
+                xs += dt * aij * kj
+            k.append(model.derivative(xs, u))
+        xn = x.copy()
+        for bi, ki in zip(b, k):
+            xn += dt * bi * ki
+        n_eval = len(b)
     xn[S.QUAT] /= math.sqrt(float(np.dot(xn[S.QUAT], xn[S.QUAT])))
     integrators.update_modes(xn, u, model.P, model.disc, aux0)
-    return xn
+    return xn, n_eval
 
 
-def manoeuvre(vehicle, method="rk4", dt=1e-3, duration=DURATION_S):
+def manoeuvre(vehicle, method="rk4", dt=1e-3, duration=DURATION_S, evaluations=None):
     """speed_reference.manoeuvre with ``method`` at ``dt`` (stages from Python): the
-    states every second."""
+    states every second. ``evaluations``: a list that receives the count of model
+    evaluations per simulated second."""
     from vehicle_sim.core import state as S
     from vehicle_sim.sim.simulator import Command, Simulator
 
@@ -78,13 +104,17 @@ def manoeuvre(vehicle, method="rk4", dt=1e-3, duration=DURATION_S):
     sim.reset(speed=20.0, gear=3)
     x, aux0 = sim.x.copy(), np.zeros(S.N_AUX)
     per_period = int(round(0.01 / dt))
-    out = [x.copy()]
+    out, n_eval = [x.copy()], 0
     for k in range(int(round(duration / 0.01))):
         sim.set_command(Command(throttle=0.25, gear=3, steering_wheel_angle=math.sin(2.0 * math.pi * 0.5 * k * 0.01)))
+        hist = []                              # a new command: the multistep history restarts
         for _ in range(per_period):
-            x = _rk_step(sim.model, x, sim.u, dt, TABLEAUS[method], aux0)
+            x, n = _step(sim.model, x, sim.u, dt, method, aux0, hist)
+            n_eval += n
         if (k + 1) % 100 == 0:
             out.append(x.copy())
+    if evaluations is not None:
+        evaluations.append(n_eval / duration)
     return np.array(out)
 
 
@@ -105,9 +135,11 @@ def main():
     today = {n: compiled_rk4(C.vehicle_from_dict(c["vehicle"], f"<{n}>")) for n, c in cars.items()}
     rows = {}
     for method, dt in CASES:
-        devs = {n: deviation(manoeuvre(C.vehicle_from_dict(c["vehicle"], f"<{n}>"), method, dt), today[n])
+        counts = []
+        devs = {n: deviation(manoeuvre(C.vehicle_from_dict(c["vehicle"], f"<{n}>"), method, dt,
+                                       evaluations=counts), today[n])
                 for n, c in cars.items()}
-        evals = len(TABLEAUS[method][1]) / dt
+        evals = counts[0]
         rows[f"{method}@{dt * 1e3:g}ms"] = {"evals_per_s": evals, "deviation": devs}
         print(f"{method:9s} {dt * 1e3:5.2f} {evals:8.0f}  " + "  ".join(f"{devs[n]:22.2e}" for n in sorted(cars)),
               flush=True)

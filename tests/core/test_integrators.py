@@ -73,7 +73,10 @@ def test_the_integrator_study_reproduces_the_compiled_rk4():
     with open(REFERENCE) as f:
         car = json.load(f)["cars"]["macpherson_compliant"]
     compiled = manoeuvre(C.vehicle_from_dict(car["vehicle"], "<compliant>"), duration=2.0)
-    python = study.manoeuvre(C.vehicle_from_dict(car["vehicle"], "<compliant>"), "rk4", 1e-3, duration=2.0)
+    counts = []
+    python = study.manoeuvre(C.vehicle_from_dict(car["vehicle"], "<compliant>"), "rk4", 1e-3, duration=2.0,
+                             evaluations=counts)
+    assert counts == [4000.0]                                    # four per 1 ms step
     assert np.abs(compiled[-1] - compiled[0]).max() > 1.0        # it moved
     assert study.deviation(python, compiled) < 1e-10
     # and a different method is not the same (the comparison can fail)
