@@ -12,6 +12,8 @@ OPEN = []
 #: s the graph keeps receiving before it is destroyed: the departures of the nodes that
 #: just exited are taken in by a living participant (see close_all)
 SETTLE = 0.5
+#: s a Trigger request waits for its answer before it is sent again (LaunchGraph.trigger)
+TRIGGER_RESEND = 2.0
 
 
 def close_all(exit_code=None):
@@ -98,7 +100,15 @@ class LaunchGraph:
 
     def trigger(self, service, timeout, alive, on_slow=None):
         """Call the Trigger ``service`` once it is offered (within ``timeout`` s, while
-        ``alive()``); ``on_slow()`` is called once if it is not offered within 5 s."""
+        ``alive()``); ``on_slow()`` is called once if it is not offered within 5 s.
+
+        A request without an answer is sent again every ``TRIGGER_RESEND`` s, and the first
+        answer counts: "offered" means our requests reach the server, not that its reply
+        writer has matched our reply reader yet, and Fast DDS drops a reply it cannot
+        deliver within 0.1 s ("failed to send response (timeout)": seen on a loaded CI
+        machine, where the launcher then waited for a ~/resume answer that never came).
+        The services called so (the simulator's ~/resume) must take a repeated call as a
+        no-op."""
         from std_srvs.srv import Trigger
 
         cli = self.node.create_client(Trigger, service)
@@ -109,9 +119,14 @@ class LaunchGraph:
                     on_slow()
                 if not self.wait(cli.service_is_ready, timeout - first, alive):
                     return None
-            fut = cli.call_async(Trigger.Request())
-            self.wait(fut.done, timeout, alive)
-            return fut.result() if fut.done() else None
+            end = time.monotonic() + timeout
+            futures = [cli.call_async(Trigger.Request())]
+            answered = lambda: any(f.done() for f in futures)  # noqa: E731
+            while not self.wait(answered, max(0.0, min(TRIGGER_RESEND, end - time.monotonic())), alive):
+                if not alive() or time.monotonic() >= end:
+                    return None
+                futures.append(cli.call_async(Trigger.Request()))
+            return next(f.result() for f in futures if f.done())
         finally:
             self.node.destroy_client(cli)
 

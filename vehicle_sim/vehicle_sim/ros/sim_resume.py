@@ -67,11 +67,14 @@ class ResumeGate:
         return out
 
     def request(self):
-        """A ~/resume: True when it may take effect now, else it is pending."""
+        """A ~/resume: True when it may take effect now, else it is pending (a repeated
+        request, as a caller re-sends one whose answer was lost, keeps the first one's
+        time: it does not postpone the timeout)."""
         if not self.unmatched():
             self.pending_since = None
             return True
-        self.pending_since = time.monotonic()
+        if self.pending_since is None:
+            self.pending_since = time.monotonic()
         return False
 
     def ready(self):
