@@ -1,6 +1,6 @@
-"""The launcher's Trigger call re-sends a request whose answer does not come (Fast DDS
+"""The launcher's service calls re-send a request whose answer does not come (Fast DDS
 drops a service reply it cannot deliver yet: "failed to send response (timeout)"), and
-takes the first answer. Fakes stand in for the rclpy client and executor: what is checked
+take the first answer. Fakes stand in for the rclpy client and executor: what is checked
 is the calling logic, not DDS."""
 import time
 
@@ -55,21 +55,21 @@ def _graph(client):
 
 
 def test_a_lost_answer_is_asked_again_and_the_first_answer_counts(monkeypatch):
-    monkeypatch.setattr(graph, "TRIGGER_RESEND", 0.05)
+    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
     cli = _Client(answered={2})
     assert _graph(cli).trigger("/sim/resume", 10.0, lambda: True) == "answer to call 2"
     assert cli.calls == 3
 
 
 def test_an_answer_in_time_is_not_asked_again(monkeypatch):
-    monkeypatch.setattr(graph, "TRIGGER_RESEND", 0.05)
+    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
     cli = _Client(answered={0})
     assert _graph(cli).trigger("/sim/resume", 10.0, lambda: True) == "answer to call 0"
     assert cli.calls == 1
 
 
 def test_no_answer_gives_none_at_the_timeout_or_when_the_server_is_gone(monkeypatch):
-    monkeypatch.setattr(graph, "TRIGGER_RESEND", 0.05)
+    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
     t0 = time.monotonic()
     assert _graph(_Client(answered=set())).trigger("/sim/resume", 0.3, lambda: True) is None
     assert time.monotonic() - t0 < 5.0
@@ -92,3 +92,27 @@ def test_a_repeated_resume_while_pending_keeps_the_first_requests_time():
     time.sleep(0.01)
     assert gate.request() is False
     assert gate.pending_since == first
+
+
+def test_set_parameters_asks_again_too(monkeypatch):
+    """The same for the launcher's parameter calls (--on-driver-exit safe sets the
+    simulator's lockstep timeout): the refused ones' reasons from the first answer."""
+    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
+
+    class _Result:
+        def __init__(self, ok, reason):
+            self.successful, self.reason = ok, reason
+
+    class _Answer:
+        results = [_Result(True, ""), _Result(False, "read-only")]
+
+    class _ParamClient(_Client):
+        def call_async(self, request):
+            assert [p.name for p in request.parameters] == ["lockstep_timeout", "mode"]
+            k, self.calls = self.calls, self.calls + 1
+            return _Future(_Answer() if k in self.answered else None)
+
+    cli = _ParamClient(answered={1})
+    assert _graph(cli).set_parameters("/vehicle/sim", {"lockstep_timeout": 0.5, "mode": "fast"}, 10.0,
+                                      lambda: True) == ["read-only"]
+    assert cli.calls == 2

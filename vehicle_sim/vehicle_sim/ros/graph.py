@@ -12,8 +12,8 @@ OPEN = []
 #: s the graph keeps receiving before it is destroyed: the departures of the nodes that
 #: just exited are taken in by a living participant (see close_all)
 SETTLE = 0.5
-#: s a Trigger request waits for its answer before it is sent again (LaunchGraph.trigger)
-TRIGGER_RESEND = 2.0
+#: s a service request waits for its answer before it is sent again (LaunchGraph._call)
+CALL_RESEND = 2.0
 
 
 def close_all(exit_code=None):
@@ -98,17 +98,28 @@ class LaunchGraph:
             return False
         return any(node_substr in i.node_name for i in infos)
 
+    def _call(self, cli, make_request, timeout, alive):
+        """The first answer to ``make_request()`` sent to the ready client ``cli``, or None
+        (no answer within ``timeout`` s, or ``alive()`` turned false). A request without
+        an answer is sent again every ``CALL_RESEND`` s: a ready client means our requests
+        reach the server, not that its reply writer has matched our reply reader yet, and
+        Fast DDS drops a reply it cannot deliver within 0.1 s ("failed to send response
+        (timeout)": seen on a loaded CI machine, where the launcher then waited for a
+        ~/resume answer that never came). So the services called through it must take a
+        repeated call as a no-op (~/resume and set_parameters with the same values do)."""
+        end = time.monotonic() + timeout
+        futures = [cli.call_async(make_request())]
+        answered = lambda: any(f.done() for f in futures)  # noqa: E731
+        while not self.wait(answered, max(0.0, min(CALL_RESEND, end - time.monotonic())), alive):
+            if not alive() or time.monotonic() >= end:
+                return None
+            futures.append(cli.call_async(make_request()))
+        return next(f.result() for f in futures if f.done())
+
     def trigger(self, service, timeout, alive, on_slow=None):
         """Call the Trigger ``service`` once it is offered (within ``timeout`` s, while
-        ``alive()``); ``on_slow()`` is called once if it is not offered within 5 s.
-
-        A request without an answer is sent again every ``TRIGGER_RESEND`` s, and the first
-        answer counts: "offered" means our requests reach the server, not that its reply
-        writer has matched our reply reader yet, and Fast DDS drops a reply it cannot
-        deliver within 0.1 s ("failed to send response (timeout)": seen on a loaded CI
-        machine, where the launcher then waited for a ~/resume answer that never came).
-        The services called so (the simulator's ~/resume) must take a repeated call as a
-        no-op."""
+        ``alive()``; a lost answer is asked again: ``_call``); ``on_slow()`` is called
+        once if it is not offered within 5 s."""
         from std_srvs.srv import Trigger
 
         cli = self.node.create_client(Trigger, service)
@@ -119,20 +130,14 @@ class LaunchGraph:
                     on_slow()
                 if not self.wait(cli.service_is_ready, timeout - first, alive):
                     return None
-            end = time.monotonic() + timeout
-            futures = [cli.call_async(Trigger.Request())]
-            answered = lambda: any(f.done() for f in futures)  # noqa: E731
-            while not self.wait(answered, max(0.0, min(TRIGGER_RESEND, end - time.monotonic())), alive):
-                if not alive() or time.monotonic() >= end:
-                    return None
-                futures.append(cli.call_async(Trigger.Request()))
-            return next(f.result() for f in futures if f.done())
+            return self._call(cli, Trigger.Request, timeout, alive)
         finally:
             self.node.destroy_client(cli)
 
     def set_parameters(self, node_fqn, values, timeout, alive):
         """Set parameters ``values`` ({name: value}) of the node ``node_fqn``; returns the
-        reasons of those refused ([] when all were set), None when it did not answer."""
+        reasons of those refused ([] when all were set), None when it did not answer (a
+        lost answer is asked again: ``_call``)."""
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
 
@@ -140,13 +145,11 @@ class LaunchGraph:
         try:
             if not self.wait(cli.service_is_ready, timeout, alive):
                 return None
-            req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg()
-                                                    for k, v in values.items()])
-            fut = cli.call_async(req)
-            self.wait(fut.done, timeout, alive)
-            if not fut.done() or fut.result() is None:
+            res = self._call(cli, lambda: SetParameters.Request(parameters=[
+                Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]), timeout, alive)
+            if res is None:
                 return None
-            return [r.reason for r in fut.result().results if not r.successful]
+            return [r.reason for r in res.results if not r.successful]
         finally:
             self.node.destroy_client(cli)
 
