@@ -1,7 +1,9 @@
-"""The launcher's service calls re-send a request whose answer does not come (Fast DDS
-drops a service reply it cannot deliver yet: "failed to send response (timeout)"), and
-take the first answer. Fakes stand in for the rclpy client and executor: what is checked
-is the calling logic, not DDS."""
+"""The launcher's service calls and the recorder's fetch of the simulator's parameters
+re-send a request whose answer does not come (Fast DDS drops a service reply it cannot
+deliver yet: "failed to send response (timeout)"), and take the first answer. Fakes
+stand in for the rclpy node, clients and executor: what is checked is the calling logic,
+not DDS."""
+import json
 import time
 
 from vehicle_sim.ros import graph
@@ -46,6 +48,31 @@ class _Node:
 class _Executor:
     def spin_once(self, timeout_sec):
         time.sleep(min(timeout_sec, 0.01))
+
+
+class _Timer:
+    def cancel(self):
+        pass
+
+
+class _RecorderNode:
+    """The recorder's node as SimParameters uses it: a graph with /vehicle/sim in it and
+    the given clients by service name."""
+
+    def __init__(self, clients):
+        self.clients = clients
+
+    def get_node_names_and_namespaces(self):
+        return [("sim", "/vehicle")]
+
+    def create_client(self, kind, name):
+        return self.clients[name.rsplit("/", 1)[1]]
+
+    def create_timer(self, period, cb):
+        return _Timer()
+
+    def destroy_timer(self, timer):
+        pass
 
 
 def _graph(client):
@@ -116,3 +143,66 @@ def test_set_parameters_asks_again_too(monkeypatch):
     assert _graph(cli).set_parameters("/vehicle/sim", {"lockstep_timeout": 0.5, "mode": "fast"}, 10.0,
                                       lambda: True) == ["read-only"]
     assert cli.calls == 2
+
+
+def test_the_recorders_parameter_fetch_asks_again_and_stores_the_record(monkeypatch):
+    """ros/sim_parameters.SimParameters: list_parameters' first answer is lost, then
+    get_parameters' first answer too; both are asked again and the record is stored."""
+    from vehicle_sim.ros import sim_parameters as SP
+
+    monkeypatch.setattr(SP.SimParameters, "RESEND", 0.0)
+
+    class _Names:
+        names = ["mode", "physics_rate"]
+
+    class _Listed:
+        result = _Names()
+
+    class _Value:
+        def __init__(self, t, **kw):
+            self.type = t
+            for k, v in kw.items():
+                setattr(self, k, v)
+
+    class _Got:
+        values = [_Value(4, string_value="lockstep"), _Value(3, double_value=1000.0)]
+
+    class _Svc(_Client):
+        def __init__(self, answer):
+            super().__init__(answered={1})
+            self.answer = answer
+
+        def call_async(self, request):
+            k, self.calls = self.calls, self.calls + 1
+            return _Future(self.answer if k in self.answered else None)
+
+    clients = {"list_parameters": _Svc(_Listed()), "get_parameters": _Svc(_Got())}
+
+    stored, said = {}, []
+    fetch = SP.SimParameters(_RecorderNode(clients), "auto", lambda name, rec: stored.update({name: rec}), said.append)
+    fetch.search()
+    for _ in range(10):
+        if fetch.state == "done":
+            break
+        fetch._step()
+    assert fetch.state == "done", (fetch.state, said)
+    assert clients["list_parameters"].calls == 2 and clients["get_parameters"].calls == 2
+    rec = stored["vehicle_sim.sim_node"]
+    assert rec["node"] == "/vehicle/sim"
+    assert json.loads(rec["parameters"]) == {"mode": "lockstep", "physics_rate": 1000.0}
+    assert said == ["stored the parameters of /vehicle/sim (2 parameters)"]
+
+
+def test_the_recorders_parameter_fetch_gives_up_on_a_node_that_never_answers(monkeypatch):
+    from vehicle_sim.ros import sim_parameters as SP
+
+    monkeypatch.setattr(SP.SimParameters, "RESEND", 0.0)
+
+    said = []
+    silent = {"list_parameters": _Client(answered=set()), "get_parameters": _Client(answered=set())}
+    fetch = SP.SimParameters(_RecorderNode(silent), "auto", lambda name, rec: None, said.append)
+    fetch.search()
+    for _ in range(SP.SimParameters.RESENDS + 5):
+        fetch._step()
+    assert fetch.state == "done" and not fetch.busy
+    assert said == ["/vehicle/sim: parameter services did not answer; its configuration is not stored"]
