@@ -92,7 +92,7 @@ class VehicleModel:
         self.disc = np.zeros(pw.N_DISC, dtype=np.int64)
         self._work = dynamics.make_work()
         self._aux = np.zeros(S.N_AUX)
-        self._ro_work = None      # readout(): its xdot and aux, made at the first call
+        self._ro_work = (np.zeros(S.N_X), np.zeros(S.N_AUX))     # readout()'s xdot and aux
         self._aux0 = np.zeros(S.N_AUX)
         self._tmp = np.zeros((6, S.N_X))
         self._zero_extra = np.zeros(S.N_GEN)
@@ -174,8 +174,6 @@ class VehicleModel:
         one compiled call (``Simulator.readout``); raises ModelError as ``derivative``."""
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float)
-        if self._ro_work is None:
-            self._ro_work = (np.zeros_like(x), np.zeros(S.N_AUX))
         xdot, aux = self._ro_work
         if not readout.evaluate(x, u, self.P, self.disc, self._extra(x, u), xdot, aux, self._work, int(gear),
                                 float(gravity), side, wheel_z0, out):

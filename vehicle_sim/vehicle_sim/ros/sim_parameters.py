@@ -63,7 +63,7 @@ class SimParameters:
         if self.state == "listing":
             self._tries += 1
             if self._tries > self.TRIES:
-                self._done(f"{self.fqn}: parameter services did not answer; its configuration is not stored")
+                self._no_answer()
             elif self._list_cli.service_is_ready():
                 self._send(self._list_cli, ListParameters.Request())
                 self.state = "wait_list"
@@ -99,11 +99,14 @@ class SimParameters:
         if time.monotonic() - self._sent < self.RESEND:
             return
         if self._resends >= self.RESENDS:
-            self._done(f"{self.fqn}: parameter services did not answer; its configuration is not stored")
+            self._no_answer()
             return
         self._resends += 1
         self._sent = time.monotonic()
         self._fut = self._cli.call_async(self._request)
+
+    def _no_answer(self):
+        self._done(f"{self.fqn}: parameter services did not answer; its configuration is not stored")
 
     def record(self, params):
         """The metadata record: the parameters (JSON) and the vehicle and scenario texts."""
