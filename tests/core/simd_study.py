@@ -18,17 +18,24 @@ the same 4096 random inputs (loads, slips, camber of the reference car's tyre):
 * numba with arctan, sine and cosine of its own (simd_study/elementary.py: branch-free
   polynomials, within 2 ulp of glibc's), one corner per call and in a loop over corners
   that LLVM vectorizes four-wide. The Magic Formula is the core's source with its
-  math.atan, math.sin and math.cos calls replaced by those (``lanes_variant``: a copy in
-  a temporary directory; magic_formula.py is untouched). Three things make LLVM's loop
-  vectorizer take the loop, found by bisecting the formula: no libm call in it (llvmlite
-  has no vector math library, so any math.atan keeps the loop scalar), every helper on
-  the path inlined (a call that LLVM does not inline, such as ``_sin_n_atan`` once the
-  polynomials are in it, keeps it scalar too), and the tyre parameters as a tuple rather
-  than an array (with the array, LLVM would need a run-time overlap check of each of the
-  ~100 parameter loads against the output, and gives up: the same loop stays scalar).
+  math.atan, math.sin and math.cos calls replaced by those (``lanes_variant``: copies of
+  magic_formula.py and mf_moments.py in a temporary directory; the core is untouched).
+  Three things make LLVM's loop vectorizer take the loop, found by bisecting the formula:
+  no libm call in it (llvmlite has no vector math library, so one math.atan keeps the
+  loop scalar), every helper on the path inlined (a call LLVM does not inline, such as
+  ``_sin_n_atan`` once the polynomials are in it, keeps it scalar too), and the tyre
+  parameters as a tuple: with the parameter array the same loop stays scalar (likely
+  because LLVM would need a run-time check that the output does not overlap each of the
+  ~100 parameter loads).
 
-It prints the time per corner of each, the largest relative difference of the C and numba
-variants' results from the core's, and whether the numba loops came out vectorized.
+Then, in the core's shape (``one_evaluation``): the forces and moments
+(``mf_moments.wrench_tg``) of one evaluation's four corners, the core's loop over them
+against one four-wide pass of the variant, with the parameters of each axle picked per
+lane from the core's parameter rows. One vector pass has no long loop to spread its
+set-up over (the parameter tuples, the overlap checks), so the gain is smaller there.
+
+It prints the time of each, the largest relative difference of the C and numba variants'
+results from the core's, and whether the numba loops came out vectorized.
 """
 import ctypes
 import os
@@ -76,32 +83,43 @@ def inputs(n=4096, seed=1):
 LIBM_CALLS = ("math.atan(", "math.sin(", "math.cos(")
 
 
-def lanes_variant(tmp):
-    """The core's magic_formula.py with its arctan, sine and cosine taken from
-    simd_study/elementary.py and its small helpers inlined by numba, imported from
-    ``tmp`` as the module ``mf_lanes``."""
-    import importlib
+def _rewrite(module, tmp, name, imports):
+    """``module``'s source with libm's arctan, sine and cosine replaced by elementary.py's
+    and its small helpers inlined by numba, written to ``tmp`` as ``name``.py."""
     import re
 
-    from vehicle_sim.core.tires import magic_formula as mf
-
-    with open(mf.__file__) as f:
+    with open(module.__file__) as f:
         src = f.read()
     anchor = "from numba import njit\n"
     if anchor not in src:
-        raise RuntimeError(f"magic_formula.py has no line {anchor!r} to put the import after")
+        raise RuntimeError(f"{module.__name__} has no line {anchor!r} to put the import after")
     src = src.replace(anchor, anchor + "import elementary as el\n", 1)
+    for old, new in imports:
+        src = src.replace(old, new)
     for call in LIBM_CALLS:
         src = src.replace(call, "el." + call[len("math."):])
     src = re.sub(r"@njit\(\*\*_JIT\)\ndef (_\w+)\(", r"@njit(inline='always', **_JIT)\ndef \1(", src)
-    path = os.path.join(tmp, "mf_lanes.py")
-    with open(path, "w") as f:
+    with open(os.path.join(tmp, name + ".py"), "w") as f:
         f.write(src)
+
+
+def lanes_variant(tmp):
+    """The core's magic_formula.py and mf_moments.py with their arctan, sine and cosine
+    taken from simd_study/elementary.py and their small helpers inlined by numba,
+    imported from ``tmp`` as the modules ``mf_lanes`` and ``mfm_lanes``."""
+    import importlib
+
+    from vehicle_sim.core.tires import magic_formula as mf
+    from vehicle_sim.core.tires import mf_moments as mfm
+
+    _rewrite(mf, tmp, "mf_lanes", ())
+    _rewrite(mfm, tmp, "mfm_lanes", (("from .magic_formula import", "from mf_lanes import"),))
     for d in (tmp, os.path.join(HERE, "simd_study")):
         if d not in sys.path:
             sys.path.insert(0, d)
-    sys.modules.pop("mf_lanes", None)
-    return importlib.import_module("mf_lanes")
+    for name in ("mf_lanes", "mfm_lanes"):
+        sys.modules.pop(name, None)
+    return importlib.import_module("mf_lanes"), importlib.import_module("mfm_lanes")
 
 
 def numba_lanes(tmp):
@@ -109,7 +127,7 @@ def numba_lanes(tmp):
     columns of (Fz, kappa, tan alpha, sin gamma), and whether LLVM made it four-wide."""
     from numba import njit
 
-    mfl = lanes_variant(tmp)
+    mfl, _ = lanes_variant(tmp)
 
     @njit(nogil=True, error_model="numpy")
     def lanes_loop(p, fz, kappa, ta, gs, reps, out):
@@ -128,6 +146,109 @@ def numba_lanes(tmp):
         return None
 
     return lanes_loop, vectorized
+
+
+CORNERS_SOURCE = """
+from numba import njit
+
+import mfm_lanes as mfml
+from vehicle_sim.core.tires import mf_moments as mfm
+
+_JIT = dict(nogil=True, error_model="numpy")
+
+
+@njit(inline="always", **_JIT)
+def as_tuple(a):
+    return {as_tuple}
+
+
+@njit(inline="always", **_JIT)
+def pick(c, a, b):
+    return {pick}
+
+
+@njit(**_JIT)
+def four_wide(pm, tin, tout, n, n_front):
+    pf = as_tuple(pm[0])
+    pr = as_tuple(pm[2])
+    for i in range(n):
+        p = pick(i < n_front, pf, pr)
+        fx, fy, mx, my, mz = mfml.wrench_tg(p, tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i])
+        tout[0, i] = fx
+        tout[1, i] = fy
+        tout[2, i] = mx
+        tout[3, i] = my
+        tout[4, i] = mz
+
+
+@njit(**_JIT)
+def run_four_wide(pm, tin, tout, reps, n, n_front):
+    for _ in range(reps):
+        four_wide(pm, tin, tout, n, n_front)
+        tin[0, 0] += 1e-9                 # a new input each time: nothing is hoisted
+
+
+@njit(**_JIT)
+def run_core(pm, tin, tout, reps, n, n_front):
+    for _ in range(reps):
+        for i in range(4):
+            fx, fy, mx, my, mz = mfm.wrench_tg(pm[i], tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i],
+                                               tin[5, i])
+            tout[0, i] = fx
+            tout[1, i] = fy
+            tout[2, i] = mx
+            tout[3, i] = my
+            tout[4, i] = mz
+        tin[0, 0] += 1e-9
+"""
+
+
+def corners_module(tmp, n_par):
+    """The compiled loops of ``one_evaluation``, as a module written to ``tmp`` (numba
+    inlines ``inline='always'`` helpers named as module globals, not as a closure's
+    variables: a closure here kept the loop scalar). as_tuple(a) is (a[0], ...,
+    a[n_par - 1]) and pick(c, a, b) the tuple of (a[i] if c else b[i]), written out in
+    chunks of 16 (Python builds a longer tuple display through a list, which numba cannot
+    compile)."""
+    import importlib
+
+    def chunks(fmt):
+        return " + ".join("(" + ", ".join(fmt.format(i=i) for i in range(k, min(n_par, k + 16))) + ",)"
+                          for k in range(0, n_par, 16))
+
+    lanes_variant(tmp)
+    with open(os.path.join(tmp, "corners_lanes.py"), "w") as f:
+        f.write(CORNERS_SOURCE.format(as_tuple=chunks("a[{i}]"), pick=chunks("a[{i}] if c else b[{i}]")))
+    sys.modules.pop("corners_lanes", None)
+    return importlib.import_module("corners_lanes")
+
+
+def one_evaluation(tmp, p_mf, rounds=5, reps=20000):
+    """The tyre forces and moments (``mf_moments.wrench_tg``) of one evaluation's four
+    corners, as the core would compute them: the core's loop over the corners (libm),
+    against one four-wide pass of the variant, its parameters picked per axle from the
+    core's parameter rows (front: corners 0, 1; rear: 2, 3). Returns (s per evaluation
+    of each, largest relative difference, vectorized)."""
+    m = corners_module(tmp, p_mf.shape[1])
+    # rows Fz [N], kappa, tan alpha, sin gamma (ISO), road friction, speed [m/s]
+    tin = np.array([[3500.0, 4000.0, 3000.0, 4500.0], [0.02, -0.03, 0.05, 0.0], [0.03, 0.05, -0.02, 0.01],
+                    [0.01, -0.02, 0.0, 0.02], [1.0, 1.0, 0.9, 1.0], [20.0, 20.0, 20.0, 20.0]])
+    pm = np.ascontiguousarray(p_mf)
+    runs = {"core": m.run_core, "four wide": m.run_four_wide}
+    outs = {}
+    for k, f in runs.items():
+        outs[k] = np.zeros((5, 4))
+        f(pm, tin.copy(), outs[k], 1, 4, 2)
+    best = {k: float("inf") for k in runs}
+    for _ in range(rounds):
+        for k, f in runs.items():
+            t_in, t_out = tin.copy(), np.zeros((5, 4))
+            t = time.perf_counter()
+            f(pm, t_in, t_out, reps, 4, 2)
+            best[k] = min(best[k], (time.perf_counter() - t) / reps)
+    rel = float(np.max(np.abs(outs["four wide"] - outs["core"]) / np.maximum(np.abs(outs["core"]), 1.0)))
+    vec = "<4 x double>" in m.four_wide.inspect_llvm(m.four_wide.signatures[0])
+    return best, rel, vec
 
 
 def main(reps=200, rounds=3):
@@ -197,7 +318,13 @@ def main(reps=200, rounds=3):
           f"atan/sin/cos {rel('numba, own atan/sin/cos, parameter tuple'):.1e}")
     print(f"numba loop vectorized (four-wide): with the parameter array {vec['array']}, with the tuple "
           f"{vec['UniTuple']}")
-    return 0 if exact and vec["UniTuple"] else 1
+    with tempfile.TemporaryDirectory() as tmp:
+        t_eval, rel_eval, vec_eval = one_evaluation(tmp, VehicleModel(reference_vehicle(
+            "paper_double_wishbone")).P[dynamics.PAR_MF])
+    print(f"one evaluation's four corners, forces and moments (mf_moments.wrench_tg): core {t_eval['core'] * 1e9:.0f} "
+          f"ns, four wide {t_eval['four wide'] * 1e9:.0f} ns ({t_eval['core'] / t_eval['four wide']:.2f} x; "
+          f"vectorized {vec_eval}; {rel_eval:.1e} from the core's)")
+    return 0 if exact and vec["UniTuple"] and vec_eval else 1
 
 
 if __name__ == "__main__":
