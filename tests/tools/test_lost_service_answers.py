@@ -7,6 +7,7 @@ import json
 import time
 
 from vehicle_sim.ros import graph
+from vehicle_sim.ros import util as rosutil
 from vehicle_sim.ros.sim_resume import ResumeGate
 
 
@@ -82,21 +83,21 @@ def _graph(client):
 
 
 def test_a_lost_answer_is_asked_again_and_the_first_answer_counts(monkeypatch):
-    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
+    monkeypatch.setattr(rosutil, "CALL_RESEND", 0.05)
     cli = _Client(answered={2})
     assert _graph(cli).trigger("/sim/resume", 10.0, lambda: True) == "answer to call 2"
     assert cli.calls == 3
 
 
 def test_an_answer_in_time_is_not_asked_again(monkeypatch):
-    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
+    monkeypatch.setattr(rosutil, "CALL_RESEND", 0.05)
     cli = _Client(answered={0})
     assert _graph(cli).trigger("/sim/resume", 10.0, lambda: True) == "answer to call 0"
     assert cli.calls == 1
 
 
 def test_no_answer_gives_none_at_the_timeout_or_when_the_server_is_gone(monkeypatch):
-    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
+    monkeypatch.setattr(rosutil, "CALL_RESEND", 0.05)
     t0 = time.monotonic()
     assert _graph(_Client(answered=set())).trigger("/sim/resume", 0.3, lambda: True) is None
     assert time.monotonic() - t0 < 5.0
@@ -124,7 +125,7 @@ def test_a_repeated_resume_while_pending_keeps_the_first_requests_time():
 def test_set_parameters_asks_again_too(monkeypatch):
     """The same for the launcher's parameter calls (--on-driver-exit safe sets the
     simulator's lockstep timeout): the refused ones' reasons from the first answer."""
-    monkeypatch.setattr(graph, "CALL_RESEND", 0.05)
+    monkeypatch.setattr(rosutil, "CALL_RESEND", 0.05)
 
     class _Result:
         def __init__(self, ok, reason):
@@ -206,3 +207,29 @@ def test_the_recorders_parameter_fetch_gives_up_on_a_node_that_never_answers(mon
         fetch._step()
     assert fetch.state == "done" and not fetch.busy
     assert said == ["/vehicle/sim: parameter services did not answer; its configuration is not stored"]
+
+
+def test_pending_call_takes_the_first_answer_of_any_send(monkeypatch):
+    """util.PendingCall, which both of the above use: overdue only without an answer and
+    after ``resend`` s; an answer to an earlier send counts as well as the latest's."""
+    cli = _Client(answered={0})
+    futures = []
+
+    class _Late(_Client):
+        def call_async(self, request):
+            f = _Future(None)
+            futures.append(f)
+            self.calls += 1
+            return f
+
+    late = _Late(answered=set())
+    call = rosutil.PendingCall(late, lambda: "request", resend=0.05)
+    assert call.sends == 1 and not call.done() and not call.overdue()
+    time.sleep(0.06)
+    assert call.overdue()
+    call.send()
+    assert call.sends == 2 and not call.overdue()
+    futures[0]._result = "late answer to the first send"
+    assert call.done() and call.result() == "late answer to the first send" and not call.overdue()
+    answered = rosutil.PendingCall(cli, lambda: "request", resend=0.0)
+    assert answered.done() and not answered.overdue() and answered.result() == "answer to call 0"

@@ -6,14 +6,14 @@ from __future__ import annotations
 import contextlib
 import time
 
+from .util import PendingCall
+
 #: the LaunchGraphs not yet closed (closed last, by close_all, when the command is done)
 OPEN = []
 
 #: s the graph keeps receiving before it is destroyed: the departures of the nodes that
 #: just exited are taken in by a living participant (see close_all)
 SETTLE = 0.5
-#: s a service request waits for its answer before it is sent again (LaunchGraph._call)
-CALL_RESEND = 2.0
 
 
 def close_all(exit_code=None):
@@ -101,20 +101,16 @@ class LaunchGraph:
     def _call(self, cli, make_request, timeout, alive):
         """The first answer to ``make_request()`` sent to the ready client ``cli``, or None
         (no answer within ``timeout`` s, or ``alive()`` turned false). A request without
-        an answer is sent again every ``CALL_RESEND`` s: a ready client means our requests
-        reach the server, not that its reply writer has matched our reply reader yet, and
-        Fast DDS drops a reply it cannot deliver within 0.1 s ("failed to send response
-        (timeout)": seen on a loaded CI machine, where the launcher then waited for a
-        ~/resume answer that never came). So the services called through it must take a
+        an answer is sent again (ros/util.PendingCall: a ready client does not mean its
+        answer can be delivered yet), so the services called through it must take a
         repeated call as a no-op (~/resume and set_parameters with the same values do)."""
         end = time.monotonic() + timeout
-        futures = [cli.call_async(make_request())]
-        answered = lambda: any(f.done() for f in futures)  # noqa: E731
-        while not self.wait(answered, max(0.0, min(CALL_RESEND, end - time.monotonic())), alive):
+        call = PendingCall(cli, make_request)
+        while not self.wait(call.done, max(0.0, min(call.resend, end - time.monotonic())), alive):
             if not alive() or time.monotonic() >= end:
                 return None
-            futures.append(cli.call_async(make_request()))
-        return next(f.result() for f in futures if f.done())
+            call.send()
+        return call.result()
 
     def trigger(self, service, timeout, alive, on_slow=None):
         """Call the Trigger ``service`` once it is offered (within ``timeout`` s, while

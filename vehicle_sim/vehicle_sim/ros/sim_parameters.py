@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import json
 import os
-import time
 
 from ..bag.metadata import read_text
+from .util import PendingCall
 
 
 class SimParameters:
@@ -20,7 +20,7 @@ class SimParameters:
     name. ``store(name, record)`` writes the record; ``log(text)`` reports."""
 
     TRIES = 400                   # x 0.05 s: how long to wait for the services to be offered
-    RESEND = 2.0                  # s without an answer before a request is sent again
+    RESEND = None                 # s without an answer before a request is sent again (None: util.CALL_RESEND)
     RESENDS = 10                  # then it gives up (the node is gone)
 
     def __init__(self, node, want, store, log):
@@ -67,11 +67,11 @@ class SimParameters:
             elif self._list_cli.service_is_ready():
                 self._send(self._list_cli, ListParameters.Request())
                 self.state = "wait_list"
-        elif self.state in ("wait_list", "wait_get") and not self._fut.done():
+        elif self.state in ("wait_list", "wait_get") and not self._call.done():
             self._resend()
         elif self.state == "wait_list":
             try:
-                self._names = list(self._fut.result().result.names)
+                self._names = list(self._call.result().result.names)
             except Exception as e:  # noqa: BLE001
                 self._done(f"{self.fqn}: list_parameters failed ({e})")
                 return
@@ -79,7 +79,7 @@ class SimParameters:
             self.state = "wait_get"
         elif self.state == "wait_get":
             try:
-                values = self._fut.result().values
+                values = self._call.result().values
                 params = {n: _param_value(v) for n, v in zip(self._names, values)}
             except Exception as e:  # noqa: BLE001
                 self._done(f"{self.fqn}: get_parameters failed ({e})")
@@ -88,22 +88,18 @@ class SimParameters:
             self._done(f"stored the parameters of {self.fqn} ({len(params)} parameters)")
 
     def _send(self, cli, request):
-        self._cli, self._request, self._sent = cli, request, time.monotonic()
-        self._fut = cli.call_async(request)
-        self._resends = 0
+        self._call = PendingCall(cli, lambda: request, self.RESEND)
 
     def _resend(self):
-        """A request without an answer after RESEND s is sent again (a ready client means
-        our requests reach the node, not that its reply writer has matched our reply reader
-        yet: Fast DDS then drops the reply), at most RESENDS times."""
-        if time.monotonic() - self._sent < self.RESEND:
+        """A request without an answer is sent again when overdue (util.PendingCall: a
+        ready client does not mean its answer can be delivered yet), at most RESENDS
+        times."""
+        if not self._call.overdue():
             return
-        if self._resends >= self.RESENDS:
+        if self._call.sends > self.RESENDS:
             self._no_answer()
             return
-        self._resends += 1
-        self._sent = time.monotonic()
-        self._fut = self._cli.call_async(self._request)
+        self._call.send()
 
     def _no_answer(self):
         self._done(f"{self.fqn}: parameter services did not answer; its configuration is not stored")

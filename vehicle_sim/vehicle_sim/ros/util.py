@@ -2,6 +2,10 @@
 from __future__ import annotations
 
 import signal
+import time
+
+#: s a service request waits for its answer before it is sent again (PendingCall)
+CALL_RESEND = 2.0
 
 
 def spin_once(executor, context, timeout):
@@ -20,6 +24,48 @@ def spin_once(executor, context, timeout):
         if context.ok():
             raise
         raise ExternalShutdownException() from None
+
+
+class PendingCall:
+    """A service request that is sent again while no answer comes; the first answer to
+    any of its sends counts.
+
+    Why: a client whose ``service_is_ready()`` is true reaches the server with its
+    requests, but the server's reply writer may not have matched the client's reply
+    reader yet, and Fast DDS drops a reply it cannot deliver within 0.1 s ("failed to
+    send response (timeout)"; seen on a loaded CI machine, where the launcher then
+    waited for a ~/resume answer that never came). So a service called through this must
+    take a repeated request as a no-op (~/resume, set_parameters with the same values,
+    list_parameters and get_parameters do).
+
+    ``make_request()`` builds each send's request. The caller waits as it likes (a
+    blocking loop, a timer) and calls ``send()`` when ``overdue()``."""
+
+    def __init__(self, client, make_request, resend=None):
+        self.client, self.make_request = client, make_request
+        self.resend = CALL_RESEND if resend is None else resend   # s
+        self.futures = []
+        self.send()
+
+    @property
+    def sends(self):
+        """How many times the request was sent."""
+        return len(self.futures)
+
+    def send(self):
+        self.futures.append(self.client.call_async(self.make_request()))
+        self.sent = time.monotonic()
+
+    def done(self):
+        return any(f.done() for f in self.futures)
+
+    def result(self):
+        """The first answer (``done()`` must be true)."""
+        return next(f.result() for f in self.futures if f.done())
+
+    def overdue(self):
+        """No answer yet, and ``resend`` s since the last send."""
+        return not self.done() and time.monotonic() - self.sent >= self.resend
 
 
 def stopped_during_start_up(name, context=None):
