@@ -28,11 +28,14 @@ the same 4096 random inputs (loads, slips, camber of the reference car's tyre):
   because LLVM would need a run-time check that the output does not overlap each of the
   ~100 parameter loads).
 
-Then, in the core's shape (``one_evaluation``): the forces and moments
-(``mf_moments.wrench_tg``) of one evaluation's four corners, the core's loop over them
-against one four-wide pass of the variant, with the parameters of each axle picked per
-lane from the core's parameter rows. One vector pass has no long loop to spread its
-set-up over (the parameter tuples, the overlap checks), so the gain is smaller there.
+Then, in the core's shape: one evaluation's four corners, one pass, called again and
+again with a new input each time. ``one_evaluation``: the forces and moments
+(``mf_moments.wrench_tg``), the core's loop over the corners against one four-wide pass
+of the variant, with each axle's parameters picked per lane, and with one parameter set
+for all four (the reference cars' four rows are equal). ``c_one_evaluation``: the forces
+(``combined_iso``), the core's loop against one call of the C four-wide pass from
+compiled code. One pass has no long loop to spread its set-up over (numba: building the
+parameter tuples, picking them per lane, the overlap checks), so numba gains less there.
 
 It prints the time of each, the largest relative difference of the C and numba variants'
 results from the core's, and whether the numba loops came out vectorized.
@@ -69,6 +72,8 @@ def build(tmp):
         for fn in (lib.loop1, lib.loop4):
             fn.restype = ctypes.c_double
             fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int64, ctypes.c_int64, ctypes.c_void_p]
+        lib.once4.restype = None
+        lib.once4.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         libs[name] = lib
     return libs
 
@@ -182,10 +187,29 @@ def four_wide(pm, tin, tout, n, n_front):
 
 
 @njit(**_JIT)
+def four_wide_same(pm, tin, tout, n):
+    p = as_tuple(pm[0])
+    for i in range(n):
+        fx, fy, mx, my, mz = mfml.wrench_tg(p, tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i])
+        tout[0, i] = fx
+        tout[1, i] = fy
+        tout[2, i] = mx
+        tout[3, i] = my
+        tout[4, i] = mz
+
+
+@njit(**_JIT)
 def run_four_wide(pm, tin, tout, reps, n, n_front):
     for _ in range(reps):
         four_wide(pm, tin, tout, n, n_front)
         tin[0, 0] += 1e-9                 # a new input each time: nothing is hoisted
+
+
+@njit(**_JIT)
+def run_four_wide_same(pm, tin, tout, reps, n, n_front):
+    for _ in range(reps):
+        four_wide_same(pm, tin, tout, n)
+        tin[0, 0] += 1e-9
 
 
 @njit(**_JIT)
@@ -226,15 +250,16 @@ def corners_module(tmp, n_par):
 def one_evaluation(tmp, p_mf, rounds=5, reps=20000):
     """The tyre forces and moments (``mf_moments.wrench_tg``) of one evaluation's four
     corners, as the core would compute them: the core's loop over the corners (libm),
-    against one four-wide pass of the variant, its parameters picked per axle from the
-    core's parameter rows (front: corners 0, 1; rear: 2, 3). Returns (s per evaluation
-    of each, largest relative difference, vectorized)."""
+    against one four-wide pass of the variant, its parameters picked per lane from the
+    core's rows of each axle (front: corners 0, 1; rear: 2, 3), and against the same pass
+    with one parameter set for all four (the reference cars' four rows are equal).
+    Returns (s per evaluation of each, largest relative difference, vectorized)."""
     m = corners_module(tmp, p_mf.shape[1])
     # rows Fz [N], kappa, tan alpha, sin gamma (ISO), road friction, speed [m/s]
     tin = np.array([[3500.0, 4000.0, 3000.0, 4500.0], [0.02, -0.03, 0.05, 0.0], [0.03, 0.05, -0.02, 0.01],
                     [0.01, -0.02, 0.0, 0.02], [1.0, 1.0, 0.9, 1.0], [20.0, 20.0, 20.0, 20.0]])
     pm = np.ascontiguousarray(p_mf)
-    runs = {"core": m.run_core, "four wide": m.run_four_wide}
+    runs = {"core": m.run_core, "four wide": m.run_four_wide, "four wide, one parameter set": m.run_four_wide_same}
     outs = {}
     for k, f in runs.items():
         outs[k] = np.zeros((5, 4))
@@ -246,9 +271,55 @@ def one_evaluation(tmp, p_mf, rounds=5, reps=20000):
             t = time.perf_counter()
             f(pm, t_in, t_out, reps, 4, 2)
             best[k] = min(best[k], (time.perf_counter() - t) / reps)
-    rel = float(np.max(np.abs(outs["four wide"] - outs["core"]) / np.maximum(np.abs(outs["core"]), 1.0)))
-    vec = "<4 x double>" in m.four_wide.inspect_llvm(m.four_wide.signatures[0])
+    rel = max(float(np.max(np.abs(outs[k] - outs["core"]) / np.maximum(np.abs(outs["core"]), 1.0)))
+              for k in runs if k != "core")
+    vec = all("<4 x double>" in f.inspect_llvm(f.signatures[0]) for f in (m.four_wide, m.four_wide_same))
     return best, rel, vec
+
+
+def c_one_evaluation(once4, p, rounds=5, reps=20000):
+    """The combined forces of one evaluation's four corners: the core's loop over them
+    (numba, glibc) against one call of the C four-wide pass (``once4``, from compiled
+    code: no Python in between), which loads the parameters again at each call as an
+    evaluation would. Returns (s per evaluation of each, largest relative difference)."""
+    from numba import njit
+
+    from vehicle_sim.core.tires import magic_formula as mf
+
+    @njit(nogil=True, error_model="numpy")
+    def run_core(p, tin, tout, reps):
+        for _ in range(reps):
+            for i in range(4):
+                fx, fy, fy0, svyk = mf.combined_iso(p, tin[i, 0], tin[i, 1], tin[i, 2], tin[i, 3], 1.0)
+                tout[i, 0] = fx
+                tout[i, 1] = fy
+                tout[i, 2] = fy0
+                tout[i, 3] = svyk
+            tin[0, 0] += 1e-9                 # a new input each time: nothing is hoisted
+
+    @njit(nogil=True, error_model="numpy")
+    def run_c(p, tin, tout, reps):
+        for _ in range(reps):
+            once4(p.ctypes, tin.ctypes, tout.ctypes)
+            tin[0, 0] += 1e-9
+
+    # rows: corners; columns Fz [N], kappa, tan alpha, sin gamma (ISO)
+    tin = np.array([[3500.0, 0.02, 0.03, 0.01], [4000.0, -0.03, 0.05, -0.02], [3000.0, 0.05, -0.02, 0.0],
+                    [4500.0, 0.0, 0.01, 0.02]])
+    runs = {"core": run_core, "C four wide": run_c}
+    outs = {}
+    for k, f in runs.items():
+        outs[k] = np.zeros((4, 4))
+        f(p, tin.copy(), outs[k], 1)
+    best = {k: float("inf") for k in runs}
+    for _ in range(rounds):
+        for k, f in runs.items():
+            t_in, t_out = tin.copy(), np.zeros((4, 4))
+            t = time.perf_counter()
+            f(p, t_in, t_out, reps)
+            best[k] = min(best[k], (time.perf_counter() - t) / reps)
+    rel = float(np.max(np.abs(outs["C four wide"] - outs["core"]) / np.maximum(np.abs(outs["core"]), 1.0)))
+    return best, rel
 
 
 def main(reps=200, rounds=3):
@@ -306,6 +377,7 @@ def main(reps=200, rounds=3):
                 f(o, reps)
                 best[k] = min(best[k], (time.perf_counter() - t) / (reps * n))
         vec = {"array": vectorized("array"), "UniTuple": vectorized("UniTuple")}
+        t_c, rel_c = c_one_evaluation(libs["vector"].once4, p)
     exact = np.array_equal(outs["C, one corner per call"], ref)
 
     def rel(k):
@@ -321,9 +393,14 @@ def main(reps=200, rounds=3):
     with tempfile.TemporaryDirectory() as tmp:
         t_eval, rel_eval, vec_eval = one_evaluation(tmp, VehicleModel(reference_vehicle(
             "paper_double_wishbone")).P[dynamics.PAR_MF])
+    same = t_eval["four wide, one parameter set"]
     print(f"one evaluation's four corners, forces and moments (mf_moments.wrench_tg): core {t_eval['core'] * 1e9:.0f} "
-          f"ns, four wide {t_eval['four wide'] * 1e9:.0f} ns ({t_eval['core'] / t_eval['four wide']:.2f} x; "
-          f"vectorized {vec_eval}; {rel_eval:.1e} from the core's)")
+          f"ns, four wide with per-axle parameters {t_eval['four wide'] * 1e9:.0f} ns "
+          f"({t_eval['core'] / t_eval['four wide']:.2f} x), with one parameter set {same * 1e9:.0f} ns "
+          f"({t_eval['core'] / same:.2f} x); vectorized {vec_eval}; {rel_eval:.1e} from the core's")
+    print(f"one evaluation's four corners, forces only (magic_formula.combined_iso): core {t_c['core'] * 1e9:.0f} "
+          f"ns, C four wide {t_c['C four wide'] * 1e9:.0f} ns ({t_c['core'] / t_c['C four wide']:.2f} x; "
+          f"{rel_c:.1e} from the core's)")
     return 0 if exact and vec["UniTuple"] and vec_eval else 1
 
 

@@ -115,3 +115,9 @@ double loop4(const double *p, const double *in, int64_t n, int64_t reps, double 
         }
     return s;
 }
+
+/* one evaluation's four corners, one vectorized pass per call: the parameters are loaded
+   again at each call, as they would be at each evaluation of the core */
+void once4(const double *p, const double *in, double *out) {
+    combined4(p, in, out);
+}
