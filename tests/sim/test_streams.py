@@ -131,3 +131,34 @@ def test_a_launcher_checks_a_file_without_rates_with_its_scenarios(tmp_path):
     d = stream_info(p, fallback=ST.RunRates(1000.0, 100.0, 100.0, True, 5.0), topics=["/vehicle/odom", "/x"])
     assert d["rates_from"] == "fallback"
     assert [x["summary"] for x in d["streams"]] == ["/vehicle/odom: no messages"]
+
+
+def test_a_run_stopped_before_its_first_state_has_nothing_missing(tmp_path):
+    """Ctrl-C to `vsim launch` while the simulator still waits to resume (its summary:
+    publishes 0) leaves a recording without messages, which is complete: nothing was
+    published. With one state published the same file lacks messages."""
+    import io
+    import json
+    import signal
+    from types import SimpleNamespace
+
+    from vehicle_sim.tools.launcher import Launcher
+
+    p = tmp_path / "stopped.mcap"
+    with BagWriter(p) as w:
+        w.add_metadata("vehicle_sim.sim_node", {"parameters": json.dumps(
+            {"physics_rate": 1000.0, "publish_rate": 100.0, "control_rate": 100.0, "mode": "lockstep"})})
+        w.add_topic("/vehicle/odom", "nav_msgs/msg/Odometry")
+    topics = ["/vehicle/odom", "/clock"]
+    for publishes, complete in ((0, True), (1, False)):
+        out = io.StringIO()
+        launcher = Launcher(SimpleNamespace(), out=out)
+        launcher._signal = signal.SIGINT
+        launcher.nodes = [SimpleNamespace(name="sim", summary={"publishes": publishes, "sim_time": 0.0}),
+                          SimpleNamespace(name="recorder", recorded=str(p), summary=None)]
+        assert launcher.check_recording(topics=topics) is complete, out.getvalue()
+        said = out.getvalue()
+        if complete:
+            assert "no messages; the simulator published none before it stopped" in said
+        else:
+            assert "lacks messages the simulator published" in said and "/vehicle/odom: no messages" in said

@@ -188,6 +188,12 @@ class Launcher:
             return None
         if d["rates"] is None or not d["streams"]:
             return None
+        sim = next((n for n in self.nodes if n.name == "sim"), None)
+        summary = (sim.summary if sim is not None else None) or {}
+        if summary.get("publishes") == 0 and not any(x["recorded"] for x in d["streams"]):
+            # stopped (Ctrl-C) before its first state: there was nothing to record
+            self.say(f"recording {path}: no messages; the simulator published none before it stopped")
+            return True
         # the recorder was subscribed before the simulation started and is stopped after the
         # simulator (stop_all): each stream holds the whole run, to its duration or, stopped
         # by a signal, to the simulator's last instant (its summary's sim_time)
@@ -196,8 +202,7 @@ class Launcher:
             end = d["rates"]["duration"]
             short = [x for x in d["streams"] if x["complete"] and not x["whole_run"]]
         else:
-            sim = next((n for n in self.nodes if n.name == "sim"), None)
-            end = ((sim.summary if sim is not None else None) or {}).get("sim_time")
+            end = summary.get("sim_time")
             r = d["rates"]
             period = round(r["physics_rate"] / r["publish_rate"]) / r["physics_rate"]
             short = [x for x in d["streams"] if end is not None and x["complete"]
