@@ -576,22 +576,27 @@ def _launch_with_stalled_recorder(env, tmp_path, stall_s, duration=20.0, extra=(
     /clock, its recorder stopped (SIGSTOP: a process the scheduler starves) for ``stall_s``
     wall s from the start of the simulation (None: until the simulator has exited);
     ``extra``: more arguments of vsim launch; ``interrupt_after``: SIGINT to vsim launch
-    (Ctrl-C) that many wall s into the stall; (exit code, output, the simulator's summary,
-    BagReader)."""
+    (Ctrl-C) that many wall s into the stall, which then starts once the simulation time
+    advances (the launcher's progress lines; "simulation running" comes when ~/resume is
+    answered, and the simulator may still wait for its subscribers to match: a Ctrl-C
+    there, seen under two CPU hogs, stopped it before its first state); (exit code,
+    output, the simulator's summary, BagReader)."""
     sc = tmp_path / "stall.yaml"
     sc.write_text("name: stall\nvehicle: paper_double_wishbone\ninitial: {speed: 16.7, gear: 3}\n"
                   "driver: {type: double_lane_change, speed: 16.7, gear: 3, offset: 3.5}\n"
                   f"duration: {duration}\nmode: lockstep\nrecord: {{topics: [odom, imu, /tf, /clock]}}\n")
     out = tmp_path / "stall.mcap"
+    started = "simulation running" if interrupt_after is None else "vsim: simulation time "
+    progress = () if interrupt_after is None else ("--progress", "0.1")
     p = subprocess.Popen([sys.executable, "-m", "vehicle_sim.cli", "launch", str(sc), "--output", str(out),
-                          "--strict-recording", *extra],
+                          "--strict-recording", *progress, *extra],
                          env=env, cwd=str(REPO), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines, running, ended = [], threading.Event(), threading.Event()
 
     def read():
         for ln in p.stdout:
             lines.append(ln)
-            if "simulation running" in ln:
+            if started in ln:
                 running.set()
             if "vehicle_sim summary:" in ln:
                 ended.set()
