@@ -172,30 +172,30 @@ def pick(c, a, b):
     return {pick}
 
 
+@njit(inline="always", **_JIT)
+def put(tout, i, w):
+    # a corner's (Fx, Fy, Mx, My, Mz) into the outputs' column i
+    tout[0, i] = w[0]
+    tout[1, i] = w[1]
+    tout[2, i] = w[2]
+    tout[3, i] = w[3]
+    tout[4, i] = w[4]
+
+
 @njit(**_JIT)
 def four_wide(pm, tin, tout, n, n_front):
     pf = as_tuple(pm[0])
     pr = as_tuple(pm[2])
     for i in range(n):
         p = pick(i < n_front, pf, pr)
-        fx, fy, mx, my, mz = mfml.wrench_tg(p, tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i])
-        tout[0, i] = fx
-        tout[1, i] = fy
-        tout[2, i] = mx
-        tout[3, i] = my
-        tout[4, i] = mz
+        put(tout, i, mfml.wrench_tg(p, tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i]))
 
 
 @njit(**_JIT)
 def four_wide_same(pm, tin, tout, n):
     p = as_tuple(pm[0])
     for i in range(n):
-        fx, fy, mx, my, mz = mfml.wrench_tg(p, tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i])
-        tout[0, i] = fx
-        tout[1, i] = fy
-        tout[2, i] = mx
-        tout[3, i] = my
-        tout[4, i] = mz
+        put(tout, i, mfml.wrench_tg(p, tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i]))
 
 
 @njit(**_JIT)
@@ -216,13 +216,7 @@ def run_four_wide_same(pm, tin, tout, reps, n, n_front):
 def run_core(pm, tin, tout, reps, n, n_front):
     for _ in range(reps):
         for i in range(4):
-            fx, fy, mx, my, mz = mfm.wrench_tg(pm[i], tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i],
-                                               tin[5, i])
-            tout[0, i] = fx
-            tout[1, i] = fy
-            tout[2, i] = mx
-            tout[3, i] = my
-            tout[4, i] = mz
+            put(tout, i, mfm.wrench_tg(pm[i], tin[0, i], tin[1, i], tin[2, i], tin[3, i], tin[4, i], tin[5, i]))
         tin[0, 0] += 1e-9
 """
 
@@ -247,6 +241,29 @@ def corners_module(tmp, n_par):
     return importlib.import_module("corners_lanes")
 
 
+def _best_of(runs, tin, out_shape, call, rounds, reps):
+    """Each of ``runs`` ({name: compiled run}) called as ``call(f, t_in, t_out, reps)``
+    on a fresh copy of ``tin``: (outputs of a first single call, best s per repetition
+    over ``rounds`` alternating rounds) by name."""
+    outs = {}
+    for k, f in runs.items():
+        outs[k] = np.zeros(out_shape)
+        call(f, tin.copy(), outs[k], 1)
+    best = {k: float("inf") for k in runs}
+    for _ in range(rounds):
+        for k, f in runs.items():
+            t_in, t_out = tin.copy(), np.zeros(out_shape)
+            t = time.perf_counter()
+            call(f, t_in, t_out, reps)
+            best[k] = min(best[k], (time.perf_counter() - t) / reps)
+    return outs, best
+
+
+def _rel_diff(a, ref):
+    """Largest difference relative to max(|ref|, 1 N)."""
+    return float(np.max(np.abs(a - ref) / np.maximum(np.abs(ref), 1.0)))
+
+
 def one_evaluation(tmp, p_mf, rounds=5, reps=20000):
     """The tyre forces and moments (``mf_moments.wrench_tg``) of one evaluation's four
     corners, as the core would compute them: the core's loop over the corners (libm),
@@ -260,19 +277,8 @@ def one_evaluation(tmp, p_mf, rounds=5, reps=20000):
                     [0.01, -0.02, 0.0, 0.02], [1.0, 1.0, 0.9, 1.0], [20.0, 20.0, 20.0, 20.0]])
     pm = np.ascontiguousarray(p_mf)
     runs = {"core": m.run_core, "four wide": m.run_four_wide, "four wide, one parameter set": m.run_four_wide_same}
-    outs = {}
-    for k, f in runs.items():
-        outs[k] = np.zeros((5, 4))
-        f(pm, tin.copy(), outs[k], 1, 4, 2)
-    best = {k: float("inf") for k in runs}
-    for _ in range(rounds):
-        for k, f in runs.items():
-            t_in, t_out = tin.copy(), np.zeros((5, 4))
-            t = time.perf_counter()
-            f(pm, t_in, t_out, reps, 4, 2)
-            best[k] = min(best[k], (time.perf_counter() - t) / reps)
-    rel = max(float(np.max(np.abs(outs[k] - outs["core"]) / np.maximum(np.abs(outs["core"]), 1.0)))
-              for k in runs if k != "core")
+    outs, best = _best_of(runs, tin, (5, 4), lambda f, t_in, t_out, r: f(pm, t_in, t_out, r, 4, 2), rounds, reps)
+    rel = max(_rel_diff(outs[k], outs["core"]) for k in runs if k != "core")
     vec = all("<4 x double>" in f.inspect_llvm(f.signatures[0]) for f in (m.four_wide, m.four_wide_same))
     return best, rel, vec
 
@@ -307,19 +313,8 @@ def c_one_evaluation(once4, p, rounds=5, reps=20000):
     tin = np.array([[3500.0, 0.02, 0.03, 0.01], [4000.0, -0.03, 0.05, -0.02], [3000.0, 0.05, -0.02, 0.0],
                     [4500.0, 0.0, 0.01, 0.02]])
     runs = {"core": run_core, "C four wide": run_c}
-    outs = {}
-    for k, f in runs.items():
-        outs[k] = np.zeros((4, 4))
-        f(p, tin.copy(), outs[k], 1)
-    best = {k: float("inf") for k in runs}
-    for _ in range(rounds):
-        for k, f in runs.items():
-            t_in, t_out = tin.copy(), np.zeros((4, 4))
-            t = time.perf_counter()
-            f(p, t_in, t_out, reps)
-            best[k] = min(best[k], (time.perf_counter() - t) / reps)
-    rel = float(np.max(np.abs(outs["C four wide"] - outs["core"]) / np.maximum(np.abs(outs["core"]), 1.0)))
-    return best, rel
+    outs, best = _best_of(runs, tin, (4, 4), lambda f, t_in, t_out, r: f(p, t_in, t_out, r), rounds, reps)
+    return best, _rel_diff(outs["C four wide"], outs["core"])
 
 
 def main(reps=200, rounds=3):
@@ -381,7 +376,7 @@ def main(reps=200, rounds=3):
     exact = np.array_equal(outs["C, one corner per call"], ref)
 
     def rel(k):
-        return float(np.max(np.abs(outs[k] - ref) / np.maximum(np.abs(ref), 1.0)))
+        return _rel_diff(outs[k], ref)
 
     for k, t in best.items():
         print(f"{k:42s} {t * 1e9:7.1f} ns per corner   ({best['numba'] / t:.2f} x numba)")
