@@ -48,13 +48,9 @@ def test_atan_within_two_ulp_everywhere():
     _atan_all(x, out)
     ref = np.array([math.atan(v) for v in x])
     assert _ulps(out, ref).max() <= 2.0
-    assert np.array_equal(-out, _atan_all_neg(x))          # odd, exactly
-
-
-def _atan_all_neg(x):
-    out = np.empty_like(x)
-    _atan_all(-x, out)
-    return out
+    neg = np.empty_like(x)
+    _atan_all(-x, neg)
+    assert np.array_equal(neg, -out)                       # odd, exactly
 
 
 def test_sin_cos_within_2_3e_16_absolute():
