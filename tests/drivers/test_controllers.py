@@ -4,6 +4,7 @@ no ROS, no simulator."""
 import math
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from vehicle_sim.config.driver import make_driver, path_from_spec
 from vehicle_sim.drivers import (TWO_PI, Command, DriverConfigError, NoseSteering, Observation, PaperDriver, Path,
@@ -63,6 +64,23 @@ def test_several_laps_are_followed_continuously_with_a_hint():
         assert pr.s > last
         last = s = pr.s
 
+
+
+@settings(max_examples=300, deadline=None)
+@given(which=st.sampled_from(["lane change", "laps"]), u=st.floats(0.0, 1.0), ahead=st.floats(-25.0, 25.0),
+       offset=st.floats(-2.0, 2.0))
+def test_projection_with_a_hint_finds_the_point_it_was_built_from(which, u, ahead, offset):
+    """Near a hint, the projection of a point ``offset`` m beside the path at s_true is
+    s_true itself, on paths of many segments and of several laps (the segments outside
+    the window are not searched)."""
+    p = (Path.iso3888_double_lane_change(offset=3.5) if which == "lane change"
+         else Path.entry_arc_exit(40.0, 3 * TWO_PI, entry=10.0, exit=10.0))
+    s_true = -10.0 + u * (p.length + 20.0)
+    x, y, h = p.pose(s_true)
+    px, py = x - offset * math.sin(h), y + offset * math.cos(h)
+    pr = p.project(px, py, s_hint=s_true - ahead)
+    assert pr.s == pytest.approx(s_true, abs=1e-6)
+    assert pr.lateral_error == pytest.approx(offset, abs=1e-6)
 
 def test_iso3888_double_lane_change_offsets():
     p = Path.iso3888_double_lane_change(offset=3.5, approach=50.0, exit_length=100.0)

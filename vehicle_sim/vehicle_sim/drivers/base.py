@@ -14,7 +14,7 @@ angle positive to the left.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 TWO_PI = 2.0 * math.pi
 
@@ -41,7 +41,9 @@ class Command:
     steering_wheel_angle: float = 0.0
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        # (dataclasses.asdict copies recursively: 10 us, a tenth of an offline control period)
+        return {"throttle": self.throttle, "brake": self.brake, "clutch": self.clutch, "gear": self.gear,
+                "steering_wheel_angle": self.steering_wheel_angle}
 
 
 @dataclass

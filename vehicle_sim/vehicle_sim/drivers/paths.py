@@ -178,9 +178,18 @@ class Path:
         arc lengths within ``window`` m of it are considered, so that a path that crosses
         or overlaps itself (a full circle, several laps) is followed continuously."""
         best = None
+        n = len(self._segs)
         for idx, g in enumerate(self._segs):
             lo, hi = 0.0, g.length
-            first, last = idx == 0, idx == len(self._segs) - 1
+            first, last = idx == 0, idx == n - 1
+            if s_hint is not None:
+                # a segment wholly outside the window has no candidate in it: each lies in
+                # [s0, s0 + length] (a straight at a path end extends it outward), and the
+                # test below gives each the same verdict (rounding is monotonic)
+                end = g.s0 + hi
+                if (end < s_hint and abs(end - s_hint) > window and not (last and g.k == 0.0)) or \
+                        (g.s0 > s_hint and abs(g.s0 - s_hint) > window and not (first and g.k == 0.0)):
+                    continue
             for sl in g.local_candidates(px, py, s_hint):
                 # clamp to the segment, except the straight extensions at the path ends
                 # (straights at the path ends extend beyond it; everything else is clamped)
