@@ -148,8 +148,8 @@ class Launcher:
     def _hurry_exit(self, ros):
         """A node died: the simulator's exit wait for its readers (automatic: 10 s in
         lockstep and fast) would wait for the dead one to the end; shorten it first."""
-        sim = next((n for n in self.nodes if n.name == "sim" and n.poll() is None), None)
-        if sim is None or ros is None or self.mode == "realtime":
+        sim = self._node("sim")
+        if sim is None or sim.poll() is not None or ros is None or self.mode == "realtime":
             return
         ros.set_parameters(f"{self.ns}/sim", {"exit_ack_timeout": EXIT_ACK_TIMEOUT_WITHOUT_DRIVER}, 2.0,
                            lambda: self._signal is None)
@@ -188,7 +188,7 @@ class Launcher:
             return None
         if d["rates"] is None or not d["streams"]:
             return None
-        sim = next((n for n in self.nodes if n.name == "sim"), None)
+        sim = self._node("sim")
         summary = (sim.summary if sim is not None else None) or {}
         if summary.get("publishes") == 0 and not any(x["recorded"] for x in d["streams"]):
             # stopped (Ctrl-C) before its first state: there was nothing to record
@@ -222,8 +222,12 @@ class Launcher:
                  + "; ".join(problems))
         return False
 
+    def _node(self, name):
+        """The node started as ``name`` (living or not), or None."""
+        return next((n for n in self.nodes if n.name == name), None)
+
     def _recorder(self):
-        return next((n for n in self.nodes if n.name == "recorder"), None)
+        return self._node("recorder")
 
     def supervise(self, main_node, ros=None, duration=None):
         """Wait until ``main_node`` (the simulator) exits or another node dies or a signal
