@@ -1,10 +1,12 @@
-"""The launcher's service calls and the recorder's fetch of the simulator's parameters
-re-send a request whose answer does not come (Fast DDS drops a service reply it cannot
-deliver yet: "failed to send response (timeout)"), and take the first answer. Fakes
-stand in for the rclpy node, clients and executor: what is checked is the calling logic,
-not DDS."""
+"""The launcher's service calls, the recorder's fetch of the simulator's parameters and
+the test harness's calls of idempotent services re-send a request whose answer does not
+come (Fast DDS drops a service reply it cannot deliver yet: "failed to send response
+(timeout)"), and take the first answer. Fakes stand in for the rclpy node, clients and
+executor: what is checked is the calling logic, not DDS."""
 import json
 import time
+
+import pytest
 
 from vehicle_sim.ros import graph
 from vehicle_sim.ros import util as rosutil
@@ -233,3 +235,36 @@ def test_pending_call_takes_the_first_answer_of_any_send(monkeypatch):
     assert call.done() and call.result() == "late answer to the first send" and not call.overdue()
     answered = rosutil.PendingCall(cli, lambda: "request", resend=0.0)
     assert answered.done() and not answered.overdue() and answered.result() == "answer to call 0"
+
+
+class _Trigger:
+    Request = object
+
+
+def _test_env(client, monkeypatch):
+    from vehicle_sim.ros import harness
+
+    monkeypatch.setattr(harness, "SERVICE_SETTLE", 0.0)
+    env = object.__new__(harness.RosTestEnv)
+    env.node, env.executor = _Node(client), _Executor()
+    env._clients, env.procs, env.collectors = {}, [], []
+    return env
+
+
+def test_the_test_harness_asks_an_idempotent_service_again(monkeypatch):
+    """RosTestEnv.call re-sends ~/resume (a repeat is a no-op) while no answer comes."""
+    monkeypatch.setattr(rosutil, "CALL_RESEND", 0.05)
+    cli = _Client(answered={2})
+    assert _test_env(cli, monkeypatch).call("/vehicle/sim/resume", _Trigger, timeout=10.0) == "answer to call 2"
+    assert cli.calls == 3
+
+
+def test_the_test_harness_sends_a_step_once(monkeypatch):
+    """~/step is not idempotent (each request steps a period): one request, and a timeout
+    that says what it waited for."""
+    monkeypatch.setattr(rosutil, "CALL_RESEND", 0.05)
+    cli = _Client(answered=set())
+    env = _test_env(cli, monkeypatch)
+    with pytest.raises(AssertionError, match="response of /vehicle/sim/step"):
+        env.call("/vehicle/sim/step", _Trigger, timeout=0.3)
+    assert cli.calls == 1

@@ -19,6 +19,10 @@ from .isolation import ISOLATION, allocate_domain_id, isolated_env, release_doma
 #: s a new service client spins after the service is ready, before its first request
 #: (``RosTestEnv.call``: the server's discovery of the client's response reader)
 SERVICE_SETTLE = 0.5
+#: services whose repeated request is a no-op: ``RosTestEnv.call`` sends again while
+#: no answer comes (ros/util.PendingCall). ``~/step`` and ``~/reset`` are not among them.
+IDEMPOTENT_SERVICES = ("/resume", "/pause", "/get_parameters", "/list_parameters", "/set_parameters",
+                       "/describe_parameters", "/get_parameter_types")
 
 
 class Collector:
@@ -407,7 +411,9 @@ class RosTestEnv:
         One client per service, kept: a server that has not yet discovered a new client's
         response reader when it answers drops the response (Fast DDS; on a loaded machine
         the discovery can take longer than the request), so a new client waits for the
-        service and then half a second more before its first request."""
+        service and then half a second more before its first request. A service that takes
+        a repeated request as a no-op (``IDEMPOTENT_SERVICES``) is also called again every
+        ``util.CALL_RESEND`` s while no answer comes, and the first answer counts."""
         if isinstance(srv_type, str):
             import importlib
 
@@ -421,9 +427,24 @@ class RosTestEnv:
         self.wait_for(cli.service_is_ready, timeout, f"service {service}")
         if new:
             self.spin(SERVICE_SETTLE)
-        fut = cli.call_async(request or srv_type.Request())
-        self.wait_for(fut.done, timeout, f"response of {service}")
-        return fut.result()
+        req = request or srv_type.Request()
+        if not service.endswith(IDEMPOTENT_SERVICES):
+            fut = cli.call_async(req)
+            self.wait_for(fut.done, timeout, f"response of {service}")
+            return fut.result()
+        from .util import PendingCall
+
+        pending = PendingCall(cli, lambda: req)
+
+        def answered():
+            if pending.overdue():
+                pending.send()
+            return pending.done()
+        try:
+            self.wait_for(answered, timeout, f"response of {service}")
+        except AssertionError as e:
+            raise AssertionError(f"{e}\n({pending.sends} requests sent to {service})") from None
+        return pending.result()
 
     def set_parameters(self, node_fqn, **values):
         """Set parameters of another node (``initial__x=5`` sets ``initial.x``)."""
