@@ -1,6 +1,6 @@
 """The equations of motion: M(q) u_dot = Q(q, u, t) - h(q, u)   (eq. 1).
 
-At every evaluation (``assemble``):
+At every evaluation (``assemble_stage``):
 
 1. the four linkages are solved from their beta (kinematics.py);
 2. the mass matrix is assembled by unit accelerations and virtual work
@@ -39,7 +39,7 @@ law (``_wheel_loads``); everything else is shared.
 
 Cost: the pieces called once per evaluation (``mass_matrix.add_corners``,
 ``loads.add_actuators``, ``contact.add_contacts``, ``_driveline``,
-``_wheel_loads``...) are inlined into ``assemble`` (``inline='always'``) and
+``_wheel_loads``...) are inlined into ``assemble_stage`` (``inline='always'``) and
 loop over the corners themselves; what they do per corner or per part is
 either inlined arithmetic on tuples or an ordinary call taking tuples
 (loads.py). The compiled entry points (integrators.integrate, integrators._f)
@@ -152,14 +152,6 @@ def step_frame(R_IB):
     R_IS = (c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
     R_SI = (c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
     return yaw, R_IS, la.matmul(R_SI, R_IB)
-
-
-@njit(**_JIT)
-def assemble(x, u, P, disc, Q_extra, M, Q, h, aux, scratch, K, ext, cw, dwk, KR):
-    """``assemble_stage`` with every output; returns True, or False if a linkage cannot
-    be assembled."""
-    ok, _ = assemble_stage(x, u, P, disc, Q_extra, M, Q, h, aux, scratch, K, ext, cw, dwk, KR, True)
-    return ok
 
 
 @njit(**_INLINE)
@@ -463,10 +455,17 @@ def derivative(x, u, P, disc, Q_extra, xdot, aux, work):
 @njit(**_JIT)
 def derivative_stage(x, u, P, disc, Q_extra, xdot, aux, work, outputs):
     """``derivative``; without ``outputs`` the evaluation leaves out what only aux
-    shows (``assemble_stage``, and the rigid column's reaction): xdot is the same."""
+    shows (``assemble_stage``, and the rigid column's reaction): xdot is the same.
+
+    An empty ``xdot`` asks for the assembly alone (model.VehicleModel.evaluate): M, Q, h
+    and aux in ``work`` as ``assemble_stage`` leaves them, nothing solved. The same
+    compiled function serves it, so the first compile types the evaluation once for
+    both (about 45 s of numba's time on an empty cache when ``evaluate`` had its own)."""
     M, Q, h, L, udot, scratch, K, ext, cw, dwk, KR = work
     ok, R_IS = assemble_stage(x, u, P, disc, Q_extra, M, Q, h, aux, scratch, K, ext, cw, dwk, KR,
                               outputs)
+    if xdot.shape[0] == 0:
+        return ok
     steer = P[PAR_STEER]
     compliant = steer[vp.ST_COMPLIANT] != 0.0
     if ok:

@@ -229,7 +229,7 @@ def aero_load(Q, aero, R_SB, v_IB_S):
 
 
 # ---------------------------------------------------------------------------
-# The loads of one corner, in B components (dynamics.assemble calls them).
+# The loads of one corner, in B components (dynamics.assemble_stage calls them).
 
 @njit(**_INLINE)
 def add_actuators(Q, aux, hp, info, act, act_tab, K, KR, x, u, rack_rate):

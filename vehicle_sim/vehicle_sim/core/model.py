@@ -24,7 +24,6 @@ import numpy as np
 from scipy.integrate import solve_ivp as _solve_ivp
 
 from . import vehicle as vp
-from . import contact
 from . import dynamics
 from . import integrators
 from . import kin_layout as kl
@@ -185,21 +184,16 @@ class VehicleModel:
         rows (the rack's only with a compliant column); "K" and "KR" the corners'
         kinematics and rack partials. The rigid column's reaction (the steering
         outputs of aux) needs the accelerations: ``derivative`` fills it."""
-        u = self.zero_input() if u is None else np.asarray(u, float)
-        M = np.zeros((S.N_GEN, S.N_GEN))
-        Q = np.zeros(S.N_GEN)
-        h = np.zeros(S.N_GEN)
+        u = self.zero_input() if u is None else np.ascontiguousarray(u, dtype=float)
+        x = np.ascontiguousarray(x, dtype=float)
         aux = np.zeros(S.N_AUX)
-        scratch = np.zeros((3, kin.N_POSE))
-        K = np.zeros((4, kin.N_K))
-        KR = np.zeros((4, steering.N_KR))
-        ext = np.zeros(S.N_X - S.N_MECH)
-        cw = np.zeros((4, contact.N_CW))
-        ok = dynamics.assemble(np.asarray(x, float), u, self.P, self.disc, self._extra(x, u), M, Q,
-                               h, aux, scratch, K, ext, cw, np.zeros((dynamics.N_DWK, 4)), KR)
+        work = dynamics.make_work()
+        # the compiled derivative with an empty xdot: the assembly alone (dynamics.derivative_stage)
+        ok = integrators._f(x, u, self.P, self.disc, self._extra(x, u), np.zeros(0), aux, work)
         if not ok:
             raise ModelError(self._why(x, u))
         n = self.n_gen
+        M, Q, h, K, KR = work[0], work[1], work[2], work[6], work[10]
         return {"M": M[:n, :n], "Q": Q[:n], "h": h[:n], "aux": aux, "K": K, "KR": KR}
 
     def mass_matrix(self, x):

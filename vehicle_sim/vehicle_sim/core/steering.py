@@ -195,7 +195,7 @@ def rack_partials_opt(hp, info, K, KR, j, rack, second_order):
     the wheel's and the actuators' Jr) are written and the second-order blocks (KRP_PBR,
     KRP_PRR, KRP_WBR, KRP_WRR) are left as they are: with a rigid column the rack's rate
     is 0 and they enter h only multiplied by it (mass_matrix.py), so a rigid column never
-    needs them (dynamics.assemble)."""
+    needs them (dynamics.assemble_stage)."""
     if info[j, kin.INFO_STEERED] == 0:
         return
     lf = (hp[j, kin.HP_LOWER_FRONT, 0], hp[j, kin.HP_LOWER_FRONT, 1], hp[j, kin.HP_LOWER_FRONT, 2])
