@@ -30,7 +30,7 @@ workers=$(python -c 'import os; print(min(2, len(os.sched_getaffinity(0))))')
 xdist=()
 if [ "$workers" -gt 1 ]; then
     xdist=(-n "$workers")
-    # on a cold cache each worker would compile the core (3 min of CPU): once, here (if
+    # on a cold cache each worker would compile the core (1.5-3 min of CPU): once, here (if
     # that fails, the tests say why)
     python -m vehicle_sim.tools.warm || echo "warm-up failed (exit code $?): running the tests anyway"
 fi
