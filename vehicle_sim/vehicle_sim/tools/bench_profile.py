@@ -61,6 +61,7 @@ from numba import njit
 from ..core import compliance
 from ..core.borrow import borrowed, unliteral
 from ..core import dynamics
+from ..core import integrators
 from ..core import contact as ct
 from ..core import kinematics as kin
 from ..core import loads
@@ -298,8 +299,10 @@ def profile(model, x, u, reps=2000, blocks=7):
     aux = np.zeros(S.N_AUX)
     total = _best_us(_rep_derivative, (x, u, P, disc, extra, xdot, aux, work), reps, blocks)
 
-    # the intermediate arrays of one evaluation (``derivative`` fills work and aux)
-    dynamics.derivative(x, u, P, disc, extra, xdot, aux, work)
+    # the intermediate arrays of one evaluation (``derivative`` fills work and aux), through
+    # the borrowing entry point: called with plain arrays, numba would type the whole
+    # evaluation once more for them (about a minute on an empty cache)
+    integrators._f(x, u, P, disc, extra, xdot, aux, work)
     M_w, Q_w, h_w, L_w, udot_w, scratch, K_w, ext_w, cw_w, dwk_w, KR_w = work
     K, KR, cw, ext, udot = K_w.copy(), KR_w.copy(), cw_w.copy(), ext_w.copy(), udot_w.copy()
     ev = model.evaluate(x, u)
