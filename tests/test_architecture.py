@@ -149,3 +149,24 @@ def test_no_module_over_600_lines_and_no_function_over_150():
                 if length > MAX_FUNCTION_LINES:
                     big.append(f"{where}:{node.lineno}: {node.name}() has {length} lines")
     assert not big, "too big to read in one go:\n  " + "\n  ".join(big)
+
+
+def test_a_driver_reads_its_scenario_and_drives_without_numba_or_scipy():
+    """What the driver node does (driver_nodes/driver_node.py: the scenario loaded without
+    the power balance, its driver built and run) imports neither numba nor scipy: they
+    took 3.5 of its 4 s of start-up, in every ROS test and launch with a driver."""
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from vehicle_sim.config import scenario as S\n"
+            "from vehicle_sim.config.driver import make_driver\n"
+            "from vehicle_sim.drivers import observation\n"
+            "sc = S.load('paper_turn_double_wishbone', solve_power_balance=False)\n"
+            "d = make_driver(sc.driver, (sc.initial.x, sc.initial.y, sc.initial.yaw))\n"
+            "d.reset()\n"
+            "d.update(observation(0.0, (0.0, 0.0, 0.5), (0.0, 0.0, 0.0, 1.0), (20.0, 0.0, 0.0), (0.0, 0.0, 0.0)))\n"
+            "print(sorted(m for m in ('numba', 'scipy', 'llvmlite') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]", out.stdout

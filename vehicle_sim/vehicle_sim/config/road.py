@@ -22,7 +22,7 @@ import os
 
 import numpy as np
 
-from ..core import terrain as T
+from ..core import terrain_layout as T
 from .schema import Checker, ConfigError
 
 ROAD_FIELDS = {"terrain", "height", "slope", "file", "friction", "friction_patches"}

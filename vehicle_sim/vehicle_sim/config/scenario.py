@@ -302,14 +302,14 @@ def power_balance(sc, gear, throttle):
 def _solve_power_balance(sc, balance, ck, solve=True):
     """initial.speed from the power balance of steady straight-line driving (``solve``
     False: the request checked, the speed left NaN; see ``load``)."""
-    from ..core.model import ModelError
-
     if sc.initial.gear < 1:
         ck.fail("initial.gear", sc.raw["initial"].get("gear", 0), "the power balance needs a forward gear")
     if not solve:
         sc.initial.speed = math.nan
         sc.initial.speed_from = dict(balance, gear=sc.initial.gear, solved=False)
         return
+    from ..core.model import ModelError     # (here: without the solve, no numba or scipy to import)
+
     try:
         r = power_balance(sc, sc.initial.gear, balance["throttle"])
     except ScenarioError:
