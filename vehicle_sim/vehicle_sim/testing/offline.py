@@ -28,6 +28,19 @@ class Trace:
         return [i for i, t in enumerate(self.t) if t >= t0]
 
 
+def readout_observation(sim, t_ns, v):
+    """The driver's Observation at ``t_ns`` from ``v = sim.readout()`` (the values of
+    Simulator.outputs() without building its dict): the same observation (and time
+    arithmetic) as driver_nodes.driver_node makes from odometry."""
+    from ..core import readout as RO
+    from ..drivers import observation
+
+    return observation(t_ns / 1e9, v[RO.O_POSITION:RO.O_POSITION + 3], v[RO.O_ORIENTATION:RO.O_ORIENTATION + 4],
+                       v[RO.O_VELOCITY_BODY:RO.O_VELOCITY_BODY + 3],
+                       v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3], v[RO.O_ENGINE_SPEED],
+                       sim.command.gear)
+
+
 def run_offline(scenario, duration=None, control_rate=None, driver=None, simulator=None,
                 on_step=None):
     """Run a scenario's driver against ``vehicle_sim.simulator.Simulator`` without ROS,
@@ -38,8 +51,6 @@ def run_offline(scenario, duration=None, control_rate=None, driver=None, simulat
     scenario's command watchdog applies). Returns a :class:`Trace` (one entry per
     control period). ``scenario``: path, name or Scenario; ``on_step(sim, obs, command)``
     is called at each control instant, before the period is stepped."""
-    from ..drivers import observation
-
     from ..config import scenario as S
     from ..core import readout as RO
     from ..sim.session import Initial, SafeCommand, Session, SessionConfig
@@ -69,13 +80,9 @@ def run_offline(scenario, duration=None, control_rate=None, driver=None, simulat
 
     def answer(s):
         # the values Simulator.outputs() holds, read from its flat vector (the dict costs
-        # as much again as the readout); the same observation (and time arithmetic) as
-        # driver_nodes.driver_node from odom
+        # as much again as the readout)
         v = sim.readout()
-        obs = observation(s.t_ns / 1e9, v[RO.O_POSITION:RO.O_POSITION + 3], v[RO.O_ORIENTATION:RO.O_ORIENTATION + 4],
-                          v[RO.O_VELOCITY_BODY:RO.O_VELOCITY_BODY + 3],
-                          v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3], v[RO.O_ENGINE_SPEED],
-                          sim.command.gear)
+        obs = readout_observation(sim, s.t_ns, v)
         c = drv.update(obs)
         s.receive(Command(**c.as_dict()), s.t_ns)
         tr.t.append(sim.t)

@@ -163,10 +163,9 @@ def physics_only(duration, scenario=SCENARIO):
     """The lockstep closed loop of ``scenario`` in this process, no ROS: (real-time factor
     of the time inside Simulator.step, real-time factor of the whole loop)."""
     from ..config import scenario as S
-    from ..core import readout as RO
-    from ..drivers import observation
     from ..sim.session import Initial, Session, SessionConfig
     from ..sim.simulator import Command, Simulator
+    from ..testing.offline import readout_observation
 
     sc = S.load(scenario)
     sim = Simulator(S.resolve_vehicle(sc.vehicle, sc.base_dir, "vehicle"), terrain=sc.terrain(),
@@ -176,12 +175,7 @@ def physics_only(duration, scenario=SCENARIO):
 
     def answer(s):
         # the driver's view as testing.offline.run_offline reads it (the readout, no dict)
-        v = s.sim.readout()
-        c = drv.update(observation(s.t_ns / 1e9, v[RO.O_POSITION:RO.O_POSITION + 3],
-                                   v[RO.O_ORIENTATION:RO.O_ORIENTATION + 4],
-                                   v[RO.O_VELOCITY_BODY:RO.O_VELOCITY_BODY + 3],
-                                   v[RO.O_ANGULAR_VELOCITY_BODY:RO.O_ANGULAR_VELOCITY_BODY + 3],
-                                   v[RO.O_ENGINE_SPEED], s.sim.command.gear))
+        c = drv.update(readout_observation(s.sim, s.t_ns, s.sim.readout()))
         s.receive(Command(**c.as_dict()), s.t_ns)
 
     ini = sc.initial
