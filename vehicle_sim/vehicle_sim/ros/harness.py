@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..testing.expect import _has_stamp, message_class, stamp_s
 from .isolation import ISOLATION, allocate_domain_id, isolated_env, release_domain_id
+from .util import PendingCall
 
 #: s a new service client spins after the service is ready, before its first request
 #: (``RosTestEnv.call``: the server's discovery of the client's response reader)
@@ -432,16 +433,9 @@ class RosTestEnv:
             fut = cli.call_async(req)
             self.wait_for(fut.done, timeout, f"response of {service}")
             return fut.result()
-        from .util import PendingCall
-
         pending = PendingCall(cli, lambda: req)
-
-        def answered():
-            if pending.overdue():
-                pending.send()
-            return pending.done()
         try:
-            self.wait_for(answered, timeout, f"response of {service}")
+            self.wait_for(pending.poll, timeout, f"response of {service}")
         except AssertionError as e:
             raise AssertionError(f"{e}\n({pending.sends} requests sent to {service})") from None
         return pending.result()

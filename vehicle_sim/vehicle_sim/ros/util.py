@@ -67,6 +67,13 @@ class PendingCall:
         """No answer yet, and ``resend`` s since the last send."""
         return not self.done() and time.monotonic() - self.sent >= self.resend
 
+    def poll(self):
+        """``done()``, after sending again if overdue: the predicate of a caller that
+        spins until the answer comes (the test harness's ``wait_for``)."""
+        if self.overdue():
+            self.send()
+        return self.done()
+
 
 def stopped_during_start_up(name, context=None):
     """True, after saying so on stderr, if a node's construction failed because a
