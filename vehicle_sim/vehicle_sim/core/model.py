@@ -193,7 +193,7 @@ class VehicleModel:
         if not ok:
             raise ModelError(self._why(x, u))
         n = self.n_gen
-        M, Q, h, K, KR = work[0], work[1], work[2], work[6], work[10]
+        M, Q, h, _, _, _, K, _, _, _, KR = work           # (dynamics.derivative_stage's layout)
         return {"M": M[:n, :n], "Q": Q[:n], "h": h[:n], "aux": aux, "K": K, "KR": KR}
 
     def mass_matrix(self, x):
